@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.20)
+project(sphmap VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPHMAP_BUILD_TESTS "Build the tests" ON)
+option(SPHMAP_BUILD_BENCH "Build the benchmark programs" ON)
+option(SPHMAP_BUILD_VIEWER "Build sphmap-view (GLFW + OpenGL 3.3)" ON)
+option(SPHMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# The shared data (real photos, OpenEXR's sample maps, renders) that some tests compare against.
+set(SPHMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Path to the shared data folder")
+
+if(SPHMAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Debian installs OpenColorIOConfig.cmake directly in /usr/share/cmake, where find_package does not look.
+list(APPEND CMAKE_PREFIX_PATH /usr/share/cmake)
+
+find_package(OpenImageIO REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(OpenColorIO REQUIRED)
+# Debian's config sits one folder too high, so its computed prefix is "/" and its include path
+# "/include" does not exist: point the target at the real headers.
+find_path(SPHMAP_OCIO_INCLUDE OpenColorIO/OpenColorIO.h REQUIRED)
+set_target_properties(OpenColorIO::OpenColorIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${SPHMAP_OCIO_INCLUDE}")
+find_package(OpenCV REQUIRED COMPONENTS core imgproc photo)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
+
+# ---- libsphmap: every .cpp under lib/src (adding a layout or kernel touches no list here)
+file(GLOB_RECURSE SPHMAP_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/src/*.cpp)
+add_library(sphmap STATIC ${SPHMAP_LIB_SOURCES})
+target_include_directories(sphmap PUBLIC ${CMAKE_SOURCE_DIR}/lib/include PRIVATE ${CMAKE_SOURCE_DIR}/lib/src)
+target_link_libraries(sphmap
+  PUBLIC glm::glm Threads::Threads
+  PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
+target_include_directories(sphmap PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(sphmap PRIVATE -Wall -Wextra -O3)
+target_compile_definitions(sphmap PUBLIC GLM_FORCE_XYZW_ONLY)
+
+# ---- the sphmap command: main.cpp + one file per subcommand (self-registering)
+file(GLOB SPHMAP_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
+add_executable(sphmap_cli ${SPHMAP_TOOL_SOURCES})
+set_target_properties(sphmap_cli PROPERTIES OUTPUT_NAME sphmap RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(sphmap_cli PRIVATE sphmap CLI11::CLI11)
+target_compile_options(sphmap_cli PRIVATE -Wall -Wextra)
+
+if(SPHMAP_BUILD_VIEWER AND EXISTS ${CMAKE_SOURCE_DIR}/viewer/CMakeLists.txt)
+  add_subdirectory(viewer)
+endif()
+
+if(SPHMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+if(SPHMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,46 @@
+#pragma once
+// Error between two maps, integrated over the sphere with solid-angle weights.
+#include <string>
+
+#include "sphmap/image.h"
+#include "sphmap/projection.h"
+
+namespace sphmap {
+
+/// Error figures over one region of the sphere.
+struct RegionError {
+    double solidAngle = 0;    ///< sr covered by the compared texels
+    double relRmse = 0;       ///< sqrt(∫|a−b|² dω / ∫|b|² dω), over colour channels
+    double fluxA = 0, fluxB = 0;
+    double fluxError = 0;     ///< (∫a − ∫b) / ∫b
+    double maxAbs = 0;        ///< max |a − b| over texels and channels
+    double p99Abs = 0;        ///< 99th percentile of the per-texel max |a − b|
+    double psnr = 0;          ///< dB, after the fixed tonemap x/(1+x) then sRGB-like 1/2.2
+    size_t texels = 0;
+};
+
+struct CompareResult {
+    RegionError all;          ///< the whole sphere
+    RegionError front;        ///< the +z hemisphere
+    RegionError rim;          ///< more than 150° from +z
+};
+
+struct CompareOptions {
+    /// Grid on which both maps are evaluated: a latlong of this height (2h × h). 0 = from the
+    /// finer of the two maps.
+    int gridHeight = 0;
+    int threads = 0;
+    /// Texels where either map has alpha < 0.5 are left out (blind cone, outside the ball).
+    bool useAlpha = true;
+};
+
+/// Compares map `a` against reference `b`: both are sampled at the texel centres of a common
+/// latlong grid (bilinear, seam-aware), weighted by the grid's texel solid angles.
+CompareResult compareMaps(const Image& a, const Projection& projA, const Image& b,
+                          const Projection& projB, const CompareOptions& options = {});
+
+/// Compares two images of the same layout and size texel by texel, weighted by `proj`'s texel
+/// solid angles (the tests' exact comparison, without resampling).
+CompareResult compareSameLayout(const Image& a, const Image& b, const Projection& proj);
+
+} // namespace sphmap

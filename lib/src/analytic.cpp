@@ -1,0 +1,89 @@
+#include "sphmap/analytic.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "sphmap/parallel.h"
+
+namespace sphmap {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+// Uniform double in [0, 1) from raw mt19937 output (std distributions differ between libraries).
+double uniform(std::mt19937& rng) { return (double(rng() >> 5) * 67108864.0 + double(rng() >> 6)) / 9007199254740992.0; }
+} // namespace
+
+glm::dvec3 AnalyticEnvironment::eval(const Vec3& w) const {
+    glm::dvec3 v = constant;
+    for (const auto& g : lobes) v += g.amplitude * std::exp(g.sharpness * (glm::dot(w, g.axis) - 1.0));
+    return v;
+}
+
+glm::dvec3 AnalyticEnvironment::evalBlurred(const Vec3& w, double kappa) const {
+    if (kappa <= 0) return eval(w);
+    // A spherical Gaussian μ·e^{λ(ω·p−1)} convolved with the normalised vMF of concentration κ:
+    // with a = κω + λp, μ·κ/|a| · e^{|a|−λ−κ} · (1 − e^{−2|a|}) / (1 − e^{−2κ}). The constant
+    // stays constant.
+    glm::dvec3 v = constant;
+    const double denom = -std::expm1(-2.0 * kappa);
+    for (const auto& g : lobes) {
+        const double a = glm::length(kappa * w + g.sharpness * g.axis);
+        const double ratio = a > 1e-12 ? -std::expm1(-2.0 * a) / a : 2.0;
+        v += g.amplitude * (kappa * ratio * std::exp(a - g.sharpness - kappa) / denom);
+    }
+    return v;
+}
+
+glm::dvec3 AnalyticEnvironment::flux() const {
+    // ∫ μ e^{λ(ω·p−1)} dω = 2πμ (1 − e^{−2λ}) / λ
+    glm::dvec3 f = 4.0 * kPi * constant;
+    for (const auto& g : lobes) f += g.amplitude * (2.0 * kPi * -std::expm1(-2.0 * g.sharpness) / g.sharpness);
+    return f;
+}
+
+AnalyticEnvironment AnalyticEnvironment::random(uint32_t seed, int count, double minSharp, double maxSharp) {
+    std::mt19937 rng(seed);
+    AnalyticEnvironment env;
+    env.constant = glm::dvec3(0.05 + 0.1 * uniform(rng), 0.05 + 0.1 * uniform(rng), 0.05 + 0.1 * uniform(rng));
+    for (int i = 0; i < count; ++i) {
+        const double z = 2.0 * uniform(rng) - 1.0, phi = 2.0 * kPi * uniform(rng);
+        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        SphericalGaussian g;
+        g.axis = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+        g.sharpness = minSharp * std::pow(maxSharp / minSharp, uniform(rng));
+        g.amplitude = glm::dvec3(0.2 + uniform(rng), 0.2 + uniform(rng), 0.2 + uniform(rng)) * 2.0;
+        env.lobes.push_back(g);
+    }
+    return env;
+}
+
+Image renderAnalytic(const AnalyticEnvironment& env, const Projection& proj, int samplesPerAxis, double kappa, int threads) {
+    const int W = proj.width(), H = proj.height(), n = std::max(1, samplesPerAxis);
+    Image img(W, H, 3, 0.0f);
+    parallelFor(H, 4, threads, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y)
+            for (int x = 0; x < W; ++x) {
+                glm::dvec3 acc(0.0);
+                double wsum = 0;
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < n; ++i) {
+                        const Vec2 q(x + (i + 0.5) / n, y + (j + 0.5) / n);
+                        const auto d = proj.pixelToDir(q);
+                        if (!d) continue;
+                        const double w = proj.solidAngleDensity(q);
+                        if (w <= 0) continue;
+                        acc += w * (kappa > 0 ? env.evalBlurred(*d, kappa) : env.eval(*d));
+                        wsum += w;
+                    }
+                if (wsum <= 0) continue;
+                float* o = img.at(x, y);
+                for (int c = 0; c < 3; ++c) o[c] = float(acc[c] / wsum);
+            }
+    });
+    return img;
+}
+
+} // namespace sphmap

@@ -1,0 +1,179 @@
+// Cube maps: six faces with OpenEXR's face order and axes (ImfEnvmap.h), placed in a vertical
+// strip (OpenEXR's layout), a horizontal or vertical cross, or six files (stored as a strip).
+//
+// Each face is seen from inside the cube: direction = c + a·u + b·v with a, b in [−1, 1] growing
+// to the right and down in the face image. The table is derived from ImfEnvmap's
+// pixelPosition/direction pairs (their texel centres sit on the face edges; ours at +0.5).
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "projection_impl.h"
+
+namespace sphmap {
+
+namespace {
+
+struct FaceAxes {
+    Vec3 c, u, v;
+};
+
+// Face order +X, −X, +Y, −Y, +Z, −Z.
+const std::array<FaceAxes, 6> kFaces = {{
+    {{1, 0, 0}, {0, 0, 1}, {0, -1, 0}},
+    {{-1, 0, 0}, {0, 0, -1}, {0, -1, 0}},
+    {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},
+    {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}},
+    {{0, 0, 1}, {-1, 0, 0}, {0, -1, 0}},
+    {{0, 0, -1}, {1, 0, 0}, {0, -1, 0}},
+}};
+
+struct Placement {
+    int col, row;
+    bool rotated;  // turned 180° in the image
+};
+
+// Where each face (in face order) sits, in face-size cells. The crosses centre +Z (the centre of
+// the latlong and of the sphere map); ±Y (and −Z in the vertical cross) are turned 180° so that
+// every shared edge in the image is shared on the cube.
+std::array<Placement, 6> placementsFor(Layout layout) {
+    switch (layout) {
+    case Layout::CrossH: return {{{0, 1, false}, {2, 1, false}, {1, 0, true}, {1, 2, true}, {1, 1, false}, {3, 1, false}}};
+    case Layout::CrossV: return {{{0, 1, false}, {2, 1, false}, {1, 0, true}, {1, 2, true}, {1, 1, false}, {1, 3, true}}};
+    default: return {{{0, 0, false}, {0, 1, false}, {0, 2, false}, {0, 3, false}, {0, 4, false}, {0, 5, false}}};
+    }
+}
+
+// F(x, y) = atan2(x·y, sqrt(x² + y² + 1)): solid angle of the face rectangle [0,x]×[0,y].
+double cornerSolidAngle(double x, double y) { return std::atan2(x * y, std::sqrt(x * x + y * y + 1.0)); }
+
+class CubeProjection final : public Projection {
+public:
+    CubeProjection(Layout layout, int w, int h)
+        : Projection(w, h), layout_(layout), n_(layoutResolution(layout, w, h)), place_(placementsFor(layout)) {
+        cellFace_.fill(-1);
+        for (int f = 0; f < 6; ++f) cellFace_[place_[f].row * 4 + place_[f].col] = f;
+    }
+    Layout layout() const override { return layout_; }
+
+    std::optional<Vec2> dirToPixel(const Vec3& dir) const override {
+        const Vec3 d = safeNormalize(dir);
+        const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+        int f;
+        if (ax >= ay && ax >= az) f = d.x >= 0 ? 0 : 1;
+        else if (ay >= az) f = d.y >= 0 ? 2 : 3;
+        else f = d.z >= 0 ? 4 : 5;
+        const FaceAxes& fa = kFaces[f];
+        const double depth = glm::dot(d, fa.c);
+        const double a = std::clamp(glm::dot(d, fa.u) / depth, -1.0, 1.0);
+        const double b = std::clamp(glm::dot(d, fa.v) / depth, -1.0, 1.0);
+        return toImage(f, (a + 1.0) * 0.5 * n_, (b + 1.0) * 0.5 * n_);
+    }
+
+    std::optional<Vec3> pixelToDir(const Vec2& p) const override {
+        if (p.x < 0 || p.y < 0 || p.x > width() || p.y > height()) return std::nullopt;
+        const int col = std::min(int(p.x / n_), width() / n_ - 1), row = std::min(int(p.y / n_), height() / n_ - 1);
+        const int f = cellFace_[row * 4 + col];
+        if (f < 0) return std::nullopt;
+        return dirInFace(f, p);
+    }
+
+    Vec3 pixelToDirExtended(const Vec2& p) const override {
+        const Chart c = chartAt(p);
+        return dirInFace(faceOfChart(c), p);
+    }
+
+    Vec3 dirInChart(const Vec2& p, const Chart& chart) const { return dirInFace(faceOfChart(chart), p); }
+
+    bool texelValid(int x, int y) const override {
+        if (x < 0 || y < 0 || x >= width() || y >= height()) return false;
+        return cellFace_[(y / n_) * 4 + x / n_] >= 0;
+    }
+
+    Chart chartAt(const Vec2& p) const override {
+        // The face cell containing p; outside every face, the nearest face cell.
+        int col = std::clamp(int(std::floor(p.x / n_)), 0, width() / n_ - 1);
+        int row = std::clamp(int(std::floor(p.y / n_)), 0, height() / n_ - 1);
+        if (cellFace_[row * 4 + col] < 0) {
+            double best = 1e300;
+            for (int f = 0; f < 6; ++f) {
+                const double cx = (place_[f].col + 0.5) * n_, cy = (place_[f].row + 0.5) * n_;
+                const double dd = (cx - p.x) * (cx - p.x) + (cy - p.y) * (cy - p.y);
+                if (dd < best) {
+                    best = dd;
+                    col = place_[f].col;
+                    row = place_[f].row;
+                }
+            }
+        }
+        return Chart{col * n_, row * n_, (col + 1) * n_, (row + 1) * n_};
+    }
+
+    double texelSolidAngle(int x, int y) const override {
+        if (!texelValid(x, y)) return 0;
+        const int f = cellFace_[(y / n_) * 4 + x / n_];
+        double lx = x - place_[f].col * n_, ly = y - place_[f].row * n_;
+        const double s = 2.0 / n_;
+        const double a0 = lx * s - 1, b0 = ly * s - 1, a1 = a0 + s, b1 = b0 + s;
+        return cornerSolidAngle(a1, b1) - cornerSolidAngle(a0, b1) - cornerSolidAngle(a1, b0) + cornerSolidAngle(a0, b0);
+    }
+
+    double solidAngleDensity(const Vec2& p) const override {
+        if (p.x < 0 || p.y < 0 || p.x > width() || p.y > height()) return 0;
+        const int col = std::min(int(p.x / n_), width() / n_ - 1), row = std::min(int(p.y / n_), height() / n_ - 1);
+        const int f = cellFace_[row * 4 + col];
+        if (f < 0) return 0;
+        const Vec2 ab = faceCoords(f, p);
+        const double r2 = 1.0 + ab.x * ab.x + ab.y * ab.y;
+        return (4.0 / (double(n_) * n_)) / (r2 * std::sqrt(r2));
+    }
+
+private:
+    int faceOfChart(const Chart& c) const { return std::max(0, cellFace_[(c.y0 / n_) * 4 + c.x0 / n_]); }
+
+    // Face coordinates (a, b) of image position p taken in face f's cell (unbounded).
+    Vec2 faceCoords(int f, const Vec2& p) const {
+        double lx = p.x - place_[f].col * n_, ly = p.y - place_[f].row * n_;
+        if (place_[f].rotated) {
+            lx = n_ - lx;
+            ly = n_ - ly;
+        }
+        return Vec2(lx / n_ * 2.0 - 1.0, ly / n_ * 2.0 - 1.0);
+    }
+
+    Vec3 dirInFace(int f, const Vec2& p) const {
+        const Vec2 ab = faceCoords(f, p);
+        const FaceAxes& fa = kFaces[f];
+        return safeNormalize(fa.c + ab.x * fa.u + ab.y * fa.v);
+    }
+
+    Vec2 toImage(int f, double lx, double ly) const {
+        if (place_[f].rotated) {
+            lx = n_ - lx;
+            ly = n_ - ly;
+        }
+        // Keep the position inside the face's cell (a boundary direction lands on its own face).
+        const double eps = 1e-9 * n_;
+        lx = std::clamp(lx, 0.0, n_ - eps);
+        ly = std::clamp(ly, 0.0, n_ - eps);
+        return Vec2(place_[f].col * n_ + lx, place_[f].row * n_ + ly);
+    }
+
+    Layout layout_;
+    int n_;
+    std::array<Placement, 6> place_;
+    std::array<int, 24> cellFace_;
+};
+
+} // namespace
+
+std::unique_ptr<Projection> makeCubeProjection(Layout layout, int w, int h) {
+    return std::make_unique<CubeProjection>(layout, w, h);
+}
+
+Vec3 pixelToDirExtendedInChart(const Projection& proj, const Vec2& pixel, const Chart& chart) {
+    if (auto* cube = dynamic_cast<const CubeProjection*>(&proj)) return cube->dirInChart(pixel, chart);
+    return proj.pixelToDirExtended(pixel);
+}
+
+} // namespace sphmap

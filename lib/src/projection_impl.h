@@ -1,0 +1,25 @@
+#pragma once
+// Factories for the concrete layouts (one file each) and the helpers they share.
+#include <memory>
+
+#include "sphmap/projection.h"
+
+namespace sphmap {
+
+std::unique_ptr<Projection> makeSphereProjection(int width, int height);
+std::unique_ptr<Projection> makeLatLongProjection(int width, int height);
+std::unique_ptr<Projection> makeAngularProjection(int width, int height);
+std::unique_ptr<Projection> makeCubeProjection(Layout layout, int width, int height);
+
+/// pixelToDirExtended, except that a cube layout continues the plane of the face `chart`
+/// covers (the face a virtual texel next to it belongs to).
+Vec3 pixelToDirExtendedInChart(const Projection& proj, const Vec2& pixel, const Chart& chart);
+
+/// Area of the part of rectangle [x0,x1]×[y0,y1] inside the disc of radius r at the origin.
+double rectDiscArea(double x0, double x1, double y0, double y1, double r);
+
+/// Gauss–Legendre 4-point nodes and weights on [0, 1].
+inline constexpr double kGauss4X[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
+inline constexpr double kGauss4W[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
+
+} // namespace sphmap

@@ -1,0 +1,239 @@
+// One resampler from any projection to any other: for every destination texel, the direction(s)
+// it covers, turned into the source frame, looked up in the source with a seam-aware filter.
+#include "sphmap/resample.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <vector>
+
+#include "sphmap/parallel.h"
+
+namespace sphmap {
+
+namespace {
+
+constexpr int kMaxChannels = 4;
+
+struct FilterEntry {
+    Filter filter;
+    std::string_view name;
+};
+constexpr std::array<FilterEntry, 4> kFilters = {{
+    {Filter::Nearest, "nearest"},
+    {Filter::Bilinear, "bilinear"},
+    {Filter::Bicubic, "bicubic"},
+    {Filter::Area, "area"},
+}};
+
+// Texel index → data pointer, reading across the seam when (x, y) leaves the chart.
+inline const float* fetch(const Image& src, const Projection& proj, const Chart& chart, int x, int y) {
+    if (chart.contains(x, y) && proj.texelValid(x, y)) return src.at(x, y);
+    const glm::ivec2 t = proj.resolveTexel(x, y, chart);
+    return src.at(t.x, t.y);
+}
+
+void sampleNearest(const Image& src, const Projection& proj, const Vec2& p, float* out) {
+    const int x = std::clamp(int(std::floor(p.x)), 0, src.width - 1);
+    const int y = std::clamp(int(std::floor(p.y)), 0, src.height - 1);
+    const float* v = fetch(src, proj, proj.chartAt(p), x, y);
+    for (int c = 0; c < src.channels; ++c) out[c] = v[c];
+}
+
+void sampleBilinear(const Image& src, const Projection& proj, const Vec2& p, float* out) {
+    const double fx = p.x - 0.5, fy = p.y - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const float ax = float(fx - x0), ay = float(fy - y0);
+    const Chart chart = proj.chartAt(p);
+    const int nc = src.channels;
+    const float *v00, *v10, *v01, *v11;
+    if (x0 >= chart.x0 && y0 >= chart.y0 && x0 + 1 < chart.x1 && y0 + 1 < chart.y1 && proj.texelValid(x0, y0) &&
+        proj.texelValid(x0 + 1, y0) && proj.texelValid(x0, y0 + 1) && proj.texelValid(x0 + 1, y0 + 1)) {
+        v00 = src.at(x0, y0);
+        v10 = v00 + nc;
+        v01 = src.at(x0, y0 + 1);
+        v11 = v01 + nc;
+    } else {
+        v00 = fetch(src, proj, chart, x0, y0);
+        v10 = fetch(src, proj, chart, x0 + 1, y0);
+        v01 = fetch(src, proj, chart, x0, y0 + 1);
+        v11 = fetch(src, proj, chart, x0 + 1, y0 + 1);
+    }
+    for (int c = 0; c < nc; ++c) {
+        const float top = v00[c] + ax * (v10[c] - v00[c]);
+        const float bot = v01[c] + ax * (v11[c] - v01[c]);
+        out[c] = top + ay * (bot - top);
+    }
+}
+
+// Catmull–Rom (Keys, a = −0.5) weights for offsets −1, 0, 1, 2 at fraction t.
+inline void cubicWeights(double t, double w[4]) {
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = -0.5 * t3 + t2 - 0.5 * t;
+    w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
+    w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
+    w[3] = 0.5 * t3 - 0.5 * t2;
+}
+
+// Returns true when the result was clamped at 0 (an undershoot of non-negative data).
+bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, float* out) {
+    const double fx = p.x - 0.5, fy = p.y - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    double wx[4], wy[4];
+    cubicWeights(fx - x0, wx);
+    cubicWeights(fy - y0, wy);
+    const Chart chart = proj.chartAt(p);
+    const int nc = src.channels;
+    double acc[kMaxChannels] = {0, 0, 0, 0};
+    double minIn[kMaxChannels] = {1e300, 1e300, 1e300, 1e300};
+    for (int j = 0; j < 4; ++j) {
+        for (int i = 0; i < 4; ++i) {
+            const float* v = fetch(src, proj, chart, x0 - 1 + i, y0 - 1 + j);
+            const double w = wx[i] * wy[j];
+            for (int c = 0; c < nc; ++c) {
+                acc[c] += w * v[c];
+                minIn[c] = std::min(minIn[c], double(v[c]));
+            }
+        }
+    }
+    bool clamped = false;
+    for (int c = 0; c < nc; ++c) {
+        double v = acc[c];
+        if (v < 0 && minIn[c] >= 0) {
+            v = 0;
+            clamped = true;
+        }
+        out[c] = float(std::clamp(v, -3.4e38, 3.4e38));
+    }
+    return clamped;
+}
+
+} // namespace
+
+std::optional<Filter> parseFilter(std::string_view name) {
+    for (const auto& e : kFilters)
+        if (e.name == name) return e.filter;
+    if (name == "linear") return Filter::Bilinear;
+    if (name == "cubic") return Filter::Bicubic;
+    if (name == "box") return Filter::Area;
+    return std::nullopt;
+}
+
+std::string_view filterName(Filter filter) {
+    for (const auto& e : kFilters)
+        if (e.filter == filter) return e.name;
+    return "unknown";
+}
+
+std::string filterNameList() {
+    std::string s;
+    for (const auto& e : kFilters) s += (s.empty() ? "" : ", ") + std::string(e.name);
+    return s;
+}
+
+void sampleAt(const Image& src, const Projection& srcProj, const Vec2& pixel, Filter filter, float* out) {
+    switch (filter) {
+    case Filter::Nearest: sampleNearest(src, srcProj, pixel, out); break;
+    case Filter::Bicubic: sampleBicubic(src, srcProj, pixel, out); break;
+    default: sampleBilinear(src, srcProj, pixel, out); break;
+    }
+}
+
+Result<Image> resample(const Image& src, const Projection& srcProj, const Projection& dstProj,
+                       const ResampleOptions& options, ResampleStats* stats) {
+    if (src.empty() || src.channels < 1 || src.channels > kMaxChannels)
+        return Status::error("resample: the source image is empty or has an unsupported channel count");
+    if (src.width != srcProj.width() || src.height != srcProj.height())
+        return Status::error("resample: the source image is " + std::to_string(src.width) + "×" +
+                             std::to_string(src.height) + " but its projection is " +
+                             std::to_string(srcProj.width()) + "×" + std::to_string(srcProj.height()));
+    const int W = dstProj.width(), H = dstProj.height();
+    const bool addAlpha = options.addAlpha && !src.hasAlpha() && src.channels == 3;
+    const int nc = src.channels, outNc = addAlpha ? 4 : nc;
+    Image dst(W, H, outNc, 0.0f);
+    const Mat3 R = options.sourceFromDest;
+    const bool identity = R == Mat3(1.0);
+    const Filter filter = options.filter;
+    const int maxSub = std::clamp(options.maxAreaSamples, 1, 64);
+
+    std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
+    std::atomic<int> rowsDone{0};
+    const auto toSource = [&](const Vec3& d) { return identity ? d : R * d; };
+
+    parallelFor(H, 8, options.threads, [&](int y0, int y1) {
+        size_t clamped = 0, empty = 0;
+        float v[kMaxChannels];
+        for (int y = y0; y < y1; ++y) {
+            for (int x = 0; x < W; ++x) {
+                float* out = dst.at(x, y);
+                const Vec2 centre(x + 0.5, y + 0.5);
+                if (filter != Filter::Area) {
+                    const auto d = dstProj.pixelToDir(centre);
+                    if (!d) continue;
+                    const auto p = srcProj.dirToPixel(toSource(*d));
+                    if (!p) {
+                        ++empty;
+                        continue;
+                    }
+                    if (filter == Filter::Bicubic) clamped += sampleBicubic(src, srcProj, *p, v);
+                    else sampleAt(src, srcProj, *p, filter, v);
+                    for (int c = 0; c < nc; ++c) out[c] = v[c];
+                    if (addAlpha) out[3] = 1.0f;
+                    continue;
+                }
+                // Area: integrate the source over the destination texel's footprint with the
+                // destination's solid-angle weights; sub-samples per axis = the ratio of
+                // footprint sizes (1 where the destination is finer than the source).
+                const double dstDensity = dstProj.solidAngleDensity(centre);
+                int n = 1;
+                if (const auto d = dstProj.pixelToDir(centre)) {
+                    if (const auto p = srcProj.dirToPixel(toSource(*d))) {
+                        const double srcDensity = srcProj.solidAngleDensity(*p);
+                        const double ratio = srcDensity > 0 ? std::sqrt(dstDensity / srcDensity) : double(maxSub);
+                        n = std::clamp(int(std::ceil(ratio - 1e-6)), 1, maxSub);
+                    }
+                } else if (dstDensity <= 0 && !dstProj.texelValid(x, y)) {
+                    // A texel whose centre is off the map may still overlap it (the disc's rim).
+                    n = 4;
+                }
+                double acc[kMaxChannels] = {0, 0, 0, 0};
+                double wSum = 0, wCovered = 0;
+                for (int j = 0; j < n; ++j) {
+                    for (int i = 0; i < n; ++i) {
+                        const Vec2 q(x + (i + 0.5) / n, y + (j + 0.5) / n);
+                        const auto d = dstProj.pixelToDir(q);
+                        if (!d) continue;
+                        const double w = n == 1 ? 1.0 : dstProj.solidAngleDensity(q);
+                        if (w <= 0) continue;
+                        wSum += w;
+                        const auto p = srcProj.dirToPixel(toSource(*d));
+                        if (!p) continue;
+                        sampleBilinear(src, srcProj, *p, v);
+                        for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
+                        wCovered += w;
+                    }
+                }
+                if (wSum <= 0) continue;
+                if (wCovered <= 0) {
+                    ++empty;
+                    continue;
+                }
+                for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
+                if (addAlpha) out[3] = float(wCovered / wSum);
+            }
+            const int done = ++rowsDone;
+            if ((done & 63) == 0) options.reporter.step("resample", double(done) / H);
+        }
+        clampedTotal += clamped;
+        emptyTotal += empty;
+    });
+    options.reporter.step("resample", 1.0);
+    if (stats) {
+        stats->negativeClamped = clampedTotal;
+        stats->emptyTexels = emptyTotal;
+    }
+    return dst;
+}
+
+} // namespace sphmap

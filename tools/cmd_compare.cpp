@@ -1,0 +1,79 @@
+// sphmap compare: error between two maps of any layouts, with solid-angle weights.
+#include <cstdio>
+
+#include "command.h"
+#include "sphmap/metrics.h"
+
+namespace sphmap::cli {
+namespace {
+
+struct CompareArgs {
+    std::string a, b, fromA, fromB;
+    bool json = false;
+    int grid = 0;
+    InputOptions in;
+};
+
+void printRegionJson(const char* name, const RegionError& r, bool last) {
+    std::printf("  \"%s\": {\"rel_rmse\": %.6g, \"flux_a\": %.9g, \"flux_b\": %.9g, \"flux_error\": %.6g, \"max_abs\": %.6g, "
+                "\"p99_abs\": %.6g, \"psnr_db\": %.4f, \"solid_angle_sr\": %.6f, \"samples\": %zu}%s\n",
+                name, r.relRmse, r.fluxA, r.fluxB, r.fluxError, r.maxAbs, r.p99Abs, r.psnr, r.solidAngle, r.texels, last ? "" : ",");
+}
+
+int runCompare(const CompareArgs& a) {
+    const std::string cmd = "compare";
+    LoadedImage la = loadInput(a.a, a.in, cmd);
+    LoadedImage lb = loadInput(a.b, a.in, cmd);
+    const Layout layA = resolveLayout(la, a.fromA, cmd), layB = resolveLayout(lb, a.fromB, cmd);
+    auto pa = makeProjection(layA == Layout::CubeFaces ? Layout::CubeStrip : layA, la.image.width, la.image.height);
+    auto pb = makeProjection(layB == Layout::CubeFaces ? Layout::CubeStrip : layB, lb.image.width, lb.image.height);
+    if (!pa) throw UsageError(pa.message());
+    if (!pb) throw UsageError(pb.message());
+    CompareOptions co;
+    co.gridHeight = a.grid;
+    co.threads = globals().threads;
+    const CompareResult r = compareMaps(la.image, **pa, lb.image, **pb, co);
+    if (a.json) {
+        std::printf("{\n  \"a\": \"%s\", \"b\": \"%s\", \"layout_a\": \"%s\", \"layout_b\": \"%s\",\n", a.a.c_str(), a.b.c_str(),
+                    std::string(layoutName(layA)).c_str(), std::string(layoutName(layB)).c_str());
+        printRegionJson("all", r.all, false);
+        printRegionJson("front", r.front, false);
+        printRegionJson("rim", r.rim, true);
+        std::printf("}\n");
+        return kExitOk;
+    }
+    std::printf("a: %s (%s %d×%d)\nb: %s (%s %d×%d, the reference)\n", a.a.c_str(), std::string(layoutName(layA)).c_str(),
+                la.image.width, la.image.height, a.b.c_str(), std::string(layoutName(layB)).c_str(), lb.image.width, lb.image.height);
+    std::printf("%-26s %10s %11s %11s %11s %9s %8s\n", "region", "rel RMSE", "flux err", "max |a-b|", "p99 |a-b|", "PSNR dB", "sr");
+    const auto row = [](const char* name, const RegionError& e) {
+        std::printf("%-26s %10.4g %+11.3e %11.4g %11.4g %9.2f %8.4f\n", name, e.relRmse, e.fluxError, e.maxAbs, e.p99Abs,
+                    e.psnr, e.solidAngle);
+    };
+    row("whole sphere", r.all);
+    row("+z hemisphere", r.front);
+    row("rim band (>150° from +z)", r.rim);
+    return kExitOk;
+}
+
+std::function<int()> setupCompare(CLI::App& app) {
+    auto a = std::make_shared<CompareArgs>();
+    app.add_option("a", a->a, "The map to measure")->required();
+    app.add_option("b", a->b, "The reference map")->required();
+    app.add_option("--from-a", a->fromA, "Layout of a (default: attribute, else aspect ratio)");
+    app.add_option("--from-b", a->fromB, "Layout of b (default: attribute, else aspect ratio)");
+    app.add_option("--grid", a->grid, "Height of the common latlong grid (default: from the finer map)")->check(CLI::Range(8, 8192));
+    app.add_flag("--json", a->json, "Print the figures as JSON");
+    addInputOptions(app, a->in);
+    app.footer(R"(Both maps are sampled (bilinear, seam-aware) at the texel centres of a common latlong grid and
+weighted by solid angle. rel RMSE = sqrt(∫|a−b|²dω / ∫|b|²dω); flux err = (∫a − ∫b)/∫b; PSNR after the
+tonemap (x/(1+x))^(1/2.2). Texels with alpha < 0.5 in either map are left out.
+Examples:
+  sphmap compare probe_latlong.exr reference.exr
+  sphmap compare glossy.exr exact.exr --from-a sphere --json)");
+    return [a] { return runCompare(*a); };
+}
+
+const bool registered = registerCommand({"compare", "Error between two maps (any layouts), solid-angle weighted", 40, setupCompare});
+
+} // namespace
+} // namespace sphmap::cli

@@ -1,0 +1,94 @@
+// sphmap convert: any layout to any other, with rotation and a choice of filter.
+#include <chrono>
+#include <cmath>
+
+#include "command.h"
+#include "sphmap/resample.h"
+
+namespace sphmap::cli {
+namespace {
+
+struct ConvertArgs {
+    std::string input, output, to, from, size, filter = "area", rotate;
+    bool alpha = false;
+    InputOptions in;
+    OutputOptions out;
+};
+
+int runConvert(const ConvertArgs& a) {
+    const std::string cmd = "convert";
+    const Layout to = layoutOption(a.to, "--to");
+    const Filter filter = filterOption(a.filter, "--filter");
+    Mat3 rotation(1.0);
+    if (!a.rotate.empty()) {
+        auto r = parseTriple(a.rotate);
+        if (!r) throw UsageError("--rotate: expected yaw,pitch,roll in degrees, got '" + a.rotate + "'");
+        rotation = rotationFromYawPitchRoll(r->x, r->y, r->z);
+    }
+    std::optional<glm::ivec2> size;
+    if (!a.size.empty()) {
+        size = parseSize(a.size, to);
+        if (!size) throw UsageError("--size: expected N or WxH with 1 ≤ N ≤ 65536, got '" + a.size + "'");
+        if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError("--size: " + s.message());
+    }
+    if (!a.from.empty()) layoutOption(a.from, "--from");  // reject a bad name before reading
+
+    LoadedImage loaded = loadInput(a.input, a.in, cmd);
+    const Layout from = resolveLayout(loaded, a.from, cmd);
+    auto srcProj = makeProjection(from == Layout::CubeFaces ? Layout::CubeStrip : from, loaded.image.width, loaded.image.height);
+    if (!srcProj) throw UsageError(srcProj.message());
+    const glm::ivec2 outSize = size ? *size : matchingSize(from, loaded.image.width, loaded.image.height, to);
+    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    if (!dstProj) throw UsageError("--size: " + dstProj.message());
+
+    ResampleOptions ro;
+    ro.filter = filter;
+    // --rotate turns the environment: what the input sees in direction d the output sees in R·d.
+    ro.sourceFromDest = glm::transpose(rotation);
+    ro.threads = globals().threads;
+    ro.addAlpha = a.alpha;
+    ro.reporter = makeReporter(cmd);
+    ResampleStats stats;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto result = resample(loaded.image, **srcProj, **dstProj, ro, &stats);
+    if (!result) throw RuntimeError(result.message());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (stats.negativeClamped)
+        warn(cmd, std::to_string(stats.negativeClamped) + " bicubic undershoots below 0 clamped to 0");
+    writeOutput(a.output, *result, to, a.out, {a.input}, cmd);
+    char line[256];
+    std::snprintf(line, sizeof line, "%s %d×%d → %s %d×%d, %s, %.3f s", std::string(layoutName(from)).c_str(),
+                  loaded.image.width, loaded.image.height, std::string(layoutName(to)).c_str(), outSize.x, outSize.y,
+                  std::string(filterName(filter)).c_str(), seconds);
+    note(cmd, std::string(line) + " → " + a.output);
+    return kExitOk;
+}
+
+std::function<int()> setupConvert(CLI::App& app) {
+    auto a = std::make_shared<ConvertArgs>();
+    app.add_option("input", a->input, "Input map (EXR, HDR, PNG, JPEG, TIFF; *_px.ext reads six face files)")->required();
+    app.add_option("-o,--output", a->output, "Output file (the format follows the extension)")->required();
+    app.add_option("--to", a->to, "Output layout: " + layoutNameList())->required();
+    app.add_option("--from", a->from, "Input layout (default: the file's envmap attribute, else a guess from the aspect ratio)");
+    app.add_option("--size", a->size,
+                   "Output size: N (the disc / face / height, or the width of a latlong) or WxH; default keeps the input's "
+                   "angular resolution");
+    app.add_option("--filter", a->filter, "Filter: " + filterNameList() + " (area integrates each output texel's footprint)")
+        ->capture_default_str();
+    app.add_option("--rotate", a->rotate,
+                   "Rotate the environment by yaw,pitch,roll degrees (about +y, +x, +z; applied roll, then pitch, then yaw)");
+    app.add_flag("--alpha", a->alpha, "Add an alpha channel: 0 where the output has no source data");
+    addInputOptions(app, a->in);
+    addOutputOptions(app, a->out);
+    app.footer(R"(Examples:
+  sphmap convert env.exr -o env_sphere.exr --to sphere --size 1024
+  sphmap convert probe.exr -o probe.png --to latlong --exposure -1       (a PNG preview)
+  sphmap convert env.hdr -o cube.exr --to cube --filter bicubic --rotate 180,0,0
+  sphmap convert env.exr -o sky.exr --to faces      (writes sky_px.exr ... sky_nz.exr))");
+    return [a] { return runConvert(*a); };
+}
+
+const bool registered = registerCommand({"convert", "Convert between sphere map, latlong, angular and cube layouts", 20, setupConvert});
+
+} // namespace
+} // namespace sphmap::cli
