@@ -1,7 +1,9 @@
 // The lecture's vertex shader, as the slides give it (Radkowski, ME/CprE/ComS 557, 2015):
 // world-space normal and position, the Phong light loop, gamma 1/2.2 per vertex, and the
 // sphere-map coordinate per vertex. Its mistakes are kept on purpose (see corrected.vert):
-//   - the normal is transformed with w = 1, which adds the translation;
+//   - the normal is transformed with w = 1, which adds the translation (into w, and the
+//     normalised vec4 then has an xyz shorter than 1: the lighting dims where the mesh is
+//     off-centre);
 //   - spherical_mapping gets the object-space normal, not the transformed one;
 //   - the reflection is computed per vertex and its (s, t) interpolated across the triangle;
 //   - with an orthographic camera it still uses surface − camera position as the view ray.

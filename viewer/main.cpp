@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -155,7 +156,8 @@ void writeScreenshot(const Renderer& renderer, const std::string& path)
     sphmap::WriteOptions wo;
     // The shaders already display-encode (gamma 1/2.2): write the values as they are.
     wo.displayColorSpace = "linear";
-    if (sphmap::Status s = sphmap::writeImage(path, rgb, wo); !s) throw RuntimeError(s.message());
+    if (sphmap::Status s = sphmap::writeImage(path, rgb, wo); !s)
+        throw RuntimeError("cannot write the screenshot " + path + ": " + s.message());
 }
 
 App* appOf(GLFWwindow* w) { return static_cast<App*>(glfwGetWindowUserPointer(w)); }
@@ -348,6 +350,13 @@ int run(int argc, char** argv)
     if (!std::isfinite(o.roughness) || o.roughness < 0) throw UsageError("--roughness: must be 0 or more");
 
     // ---- files
+    if (!o.screenshot.empty()) {
+        const std::filesystem::path folder = std::filesystem::absolute(o.screenshot).parent_path();
+        std::error_code ec;
+        if (!std::filesystem::is_directory(folder, ec))
+            throw RuntimeError("cannot write the screenshot " + o.screenshot + ": the folder " + folder.string() +
+                               " does not exist");
+    }
     auto chain = GlossyChain::create(levels, levelRoughness, lo);
     if (!chain) {
         if (chain.message().rfind("--level", 0) == 0) throw UsageError(chain.message());

@@ -1,0 +1,177 @@
+// The sphmap-view program itself: headless screenshots, and clear errors with the right exit
+// code for every way it can be misused. CTest runs this under tests/headless_run.sh (Xvfb).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "sphmap/analytic.h"
+#include "sphmap/io.h"
+#include "sphmap/projection.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ViewRun {
+    int code = -1;
+    std::string output;  ///< stdout and stderr together
+};
+
+ViewRun runView(const std::string& args, const std::string& env = "")
+{
+    const std::string cmd = env + " '" + std::string(SPHMAP_VIEW_BIN) + "' " + args + " 2>&1";
+    ViewRun r;
+    FILE* pipe = popen(cmd.c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+    const int status = pclose(pipe);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string tmp()
+{
+    const std::string dir = std::string(SPHMAP_TEST_TMP) + "/cli";
+    fs::create_directories(dir);
+    return dir;
+}
+
+// A small sphere map to view (an analytic environment, EXR).
+const std::string& sampleMap()
+{
+    static const std::string path = [] {
+        const std::string p = tmp() + "/sample_sphere.exr";
+        auto proj = sphmap::makeProjection(sphmap::Layout::Sphere, 128, 128);
+        const sphmap::Image img = sphmap::renderAnalytic(sphmap::AnalyticEnvironment::random(9, 8, 5, 100), **proj, 2);
+        sphmap::WriteOptions wo;
+        wo.layout = sphmap::Layout::Sphere;
+        EXPECT_TRUE(sphmap::writeImage(p, img, wo));
+        return p;
+    }();
+    return path;
+}
+
+TEST(ViewerCli, ScreenshotWritesAPictureOfTheRequestedSize)
+{
+    const std::string out = tmp() + "/shot.png";
+    fs::remove(out);
+    const ViewRun r = runView("'" + sampleMap() + "' --mesh torus --view 20,30 --size 160x120 --screenshot '" + out + "'");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("wrote"), std::string::npos) << r.output;
+    auto img = sphmap::readImage(out);
+    ASSERT_TRUE(img) << img.message();
+    EXPECT_EQ(img->image.width, 160);
+    EXPECT_EQ(img->image.height, 120);
+    // The torus is drawn: some pixels differ from the clear colour in the corner.
+    const float* corner = img->image.at(0, 0);
+    size_t differ = 0;
+    for (int y = 0; y < 120; ++y)
+        for (int x = 0; x < 160; ++x)
+            differ += std::abs(img->image.at(x, y)[1] - corner[1]) > 0.02f;
+    EXPECT_GT(differ, size_t(160 * 120 / 10));
+}
+
+TEST(ViewerCli, LatlongInputAndLectureShaderAndBackground)
+{
+    const std::string map = std::string(SPHMAP_SHARED_DATA) + "/hdri/courtyard.exr";
+    const std::string out = tmp() + "/latlong_lecture.png";
+    fs::remove(out);
+    const ViewRun r = runView("'" + map + "' --shader lecture --blend blend --background --map-size 256 --size 96x96 "
+                      "--screenshot '" + out + "' -q");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(ViewerCli, NoDisplayIsAClearErrorNotACrash)
+{
+    const std::string out = tmp() + "/nodisplay.png";
+    const ViewRun r = runView("'" + sampleMap() + "' --screenshot '" + out + "'", "env -u DISPLAY -u WAYLAND_DISPLAY");
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("xvfb-run"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("sphmap-view: error:"), std::string::npos) << r.output;
+}
+
+TEST(ViewerCli, UsageErrorsExitTwoAndNameTheOption)
+{
+    const std::pair<std::string, std::string> cases[] = {
+        {"--blend foo", "--blend"},         {"--shader phong", "--shader"},  {"--space object", "--space"},
+        {"--camera fisheye", "--camera"},   {"--view 1,2,3", "--view"},      {"--size 0x10", "--size"},
+        {"--size 640", "--size"},           {"--distance 0.5", "--distance"}, {"--light 0,0,0", "--light"},
+        {"--color 1,x,1", "--color"},       {"--from nonsense", "--from"},   {"--no-such-option", "no-such-option"},
+        {"--level-roughness 0.5,0.1 --glossy '" + sampleMap() + "'", "--level-roughness"},
+    };
+    for (const auto& [args, option] : cases) {
+        const ViewRun r = runView("'" + sampleMap() + "' " + args + " --screenshot '" + tmp() + "/x.png'");
+        EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find(option), std::string::npos) << args << "\n" << r.output;
+    }
+    const ViewRun missing = runView("");
+    EXPECT_EQ(missing.code, 2) << missing.output;
+}
+
+TEST(ViewerCli, BadFilesExitOneAndNameTheFile)
+{
+    const std::string notObj = tmp() + "/not_a_mesh.obj";
+    { std::ofstream(notObj) << "this is not an OBJ file\n"; }
+    const std::string notImage = tmp() + "/not_an_image.exr";
+    { std::ofstream(notImage) << "garbage"; }
+    const std::pair<std::string, std::string> cases[] = {
+        {"/no/such/map.exr", "/no/such/map.exr"},
+        {"'" + notImage + "'", "not_an_image.exr"},
+        {"'" + sampleMap() + "' --mesh /no/such/mesh.obj", "/no/such/mesh.obj"},
+        {"'" + sampleMap() + "' --mesh '" + notObj + "'", "not_a_mesh.obj"},
+        {"'" + sampleMap() + "' --glossy /no/such/glossy_%d.exr", "glossy_%d.exr"},
+        {"'" + sampleMap() + "' --screenshot /no/such/folder/out.png", "/no/such/folder/out.png"},
+    };
+    for (const auto& [args, name] : cases) {
+        const ViewRun r = runView(args + (args.find("--screenshot") == std::string::npos ? " --screenshot '" + tmp() + "/y.png'" : ""));
+        EXPECT_EQ(r.code, 1) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find(name), std::string::npos) << args << "\n" << r.output;
+    }
+}
+
+TEST(ViewerCli, ShaderCompileErrorNamesTheFileAndLine)
+{
+    // A copy of the shaders with a syntax error on a known line of corrected.frag, loaded through
+    // $SPHMAP_SHADER_DIR instead of the copies compiled into the binary.
+    const fs::path dir = fs::path(tmp()) / "broken_shaders";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (const auto& e : fs::directory_iterator(fs::path(SPHMAP_SOURCE_DIR) / "shaders")) fs::copy(e.path(), dir / e.path().filename());
+    std::ifstream in(dir / "corrected.frag");
+    std::string text, line;
+    int n = 0, broken = 0;
+    while (std::getline(in, line)) {
+        ++n;
+        if (!broken && line.find("vec4 tex_color = environment(uv);") != std::string::npos) {
+            line = "    vec4 tex_color = environment(uv) +;";
+            broken = n;
+        }
+        text += line + "\n";
+    }
+    in.close();
+    ASSERT_GT(broken, 0);
+    std::ofstream(dir / "corrected.frag") << text;
+    const ViewRun r = runView("'" + sampleMap() + "' --screenshot '" + tmp() + "/z.png'", "SPHMAP_SHADER_DIR='" + dir.string() + "'");
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("corrected.frag:" + std::to_string(broken)), std::string::npos)
+        << "expected corrected.frag:" << broken << " in\n" << r.output;
+}
+
+TEST(ViewerCli, HelpListsTheKeys)
+{
+    const ViewRun r = runView("--help");
+    EXPECT_EQ(r.code, 0);
+    for (const char* word : {"--screenshot", "--glossy", "Keys", "orbit", "replace"})
+        EXPECT_NE(r.output.find(word), std::string::npos) << word;
+}
+
+} // namespace
