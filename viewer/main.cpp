@@ -37,14 +37,15 @@ const char* kKeys = R"(Keys (interactive window):
   E              map space: world <-> eye
   O              camera: perspective <-> orthographic
   B              background (the environment behind the mesh) on/off
-  [ ]            glossy roughness down / up (with a chain from --glossy)
+  [ ]            glossy roughness down / up (with a chain of maps)
   P              screenshot to sphmap-view-N.png in the current folder
   R              reset the view         Q, Esc     quit)";
 
 const char* kFooter = R"(Examples:
   sphmap-view probe.exr --mesh ../shared/data/meshes/bunny.obj
   xvfb-run -a sphmap-view probe.exr --mesh sphere --blend replace --camera ortho --screenshot out.png
-  sphmap-view probe.exr --glossy glossy_%d.exr --roughness 0.4 --mesh teapot.obj
+  sphmap blur probe.exr -o glossy_%d.exr --levels 6
+  sphmap-view glossy_%d.exr --roughness 0.3 --mesh ../shared/data/meshes/teapot.obj
 
 Exit codes: 0 success, 1 runtime failure (unreadable map or mesh, no display or OpenGL 3.3,
 shader error), 2 usage error (unknown option, bad value).)";
@@ -85,7 +86,7 @@ T choice(std::optional<T> parsed, const std::string& value, const std::string& o
 }
 
 struct Options {
-    std::string map;
+    std::vector<std::string> maps;
     std::string mesh = "sphere";
     std::string blend = "modulate";
     std::string shader = "corrected";
@@ -99,7 +100,6 @@ struct Options {
     double fov = 40.0;
     std::string size = "800x600";
     std::string screenshot;
-    std::vector<std::string> glossy;
     std::string levelRoughness;
     double roughness = 0.0;
     std::string from;
@@ -245,7 +245,9 @@ int run(int argc, char** argv)
                  "Latlong, cube and angular maps are converted to a sphere map on load.",
                  "sphmap-view"};
     cli.footer(std::string(kKeys) + "\n\n" + kFooter);
-    cli.add_option("MAP", o.map, "Environment map (sphere map, latlong, cube...; EXR, HDR, PNG, JPEG...)")->required();
+    cli.add_option("MAP", o.maps, "Environment map (sphere map, latlong, cube...; EXR, HDR, PNG, JPEG...). Several maps, "
+                   "or a pattern glossy_%d.exr from `sphmap blur --levels`, make a glossy chain, sharp to rough")
+        ->required();
     cli.add_option("--mesh", o.mesh, "OBJ file, or sphere | torus | cube | plane")->capture_default_str();
     cli.add_option("--blend", o.blend, "blend | modulate | decal | add | replace")->capture_default_str();
     cli.add_option("--shader", o.shader, "corrected | lecture (the slides' shaders as given)")->capture_default_str();
@@ -260,10 +262,9 @@ int run(int argc, char** argv)
     cli.add_option("--rotate", o.rotate, "Mesh rotation yaw,pitch,roll in degrees")->capture_default_str();
     cli.add_option("--size", o.size, "Window / screenshot size WxH")->capture_default_str();
     cli.add_option("--screenshot", o.screenshot, "Render one frame without a visible window, write it (PNG...) and exit");
-    cli.add_option("--glossy", o.glossy, "Glossy levels after MAP, sharp to rough (files, or a pattern glossy_%d.exr)");
-    cli.add_option("--level-roughness", o.levelRoughness, "Roughness of MAP and each glossy level, r0,r1,... "
-                   "(default evenly 0..1)");
-    cli.add_option("--roughness", o.roughness, "Material roughness: picks or interpolates the glossy levels")
+    cli.add_option("--level-roughness", o.levelRoughness, "Roughness of each level of a chain, r0,r1,... "
+                   "(default: sphmap blur's schedule (l/(n-1))^2)");
+    cli.add_option("--roughness", o.roughness, "Material roughness: picks or interpolates the chain's levels")
         ->capture_default_str();
     cli.add_option("--from", o.from, "Layout of MAP when its file does not say (" + sphmap::layoutNameList() + ")");
     cli.add_option("--map-size", o.mapSize, "Largest sphere-map side kept after loading (0 = no limit)")->capture_default_str();
@@ -339,10 +340,10 @@ int run(int argc, char** argv)
     if (o.mapSize < 0 || (o.mapSize > 0 && o.mapSize < 16)) throw UsageError("--map-size: 0 (no limit) or at least 16");
     lo.maxSize = o.mapSize;
     lo.reporter.warn = [](const std::string& t) { std::cerr << "sphmap-view: warning: " << t << "\n"; };
-    std::vector<std::string> levels{o.map};
-    for (const std::string& g : o.glossy) {
-        std::vector<std::string> expanded = expandLevelPattern(g);
-        if (expanded.empty()) throw RuntimeError("--glossy '" + g + "': no file matches the pattern");
+    std::vector<std::string> levels;
+    for (const std::string& m : o.maps) {
+        std::vector<std::string> expanded = expandLevelPattern(m);
+        if (expanded.empty()) throw RuntimeError("cannot open map (" + m + "): no file matches the pattern");
         levels.insert(levels.end(), expanded.begin(), expanded.end());
     }
     std::vector<double> levelRoughness;

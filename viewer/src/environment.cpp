@@ -1,6 +1,7 @@
 #include "environment.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -61,8 +62,7 @@ Result<GlossyChain> GlossyChain::create(std::vector<std::string> paths, std::vec
 {
     if (paths.empty()) return Status::error("a glossy chain needs at least one map");
     if (roughness.empty()) {
-        for (size_t i = 0; i < paths.size(); ++i)
-            roughness.push_back(paths.size() == 1 ? 0.0 : double(i) / double(paths.size() - 1));
+        for (size_t i = 0; i < paths.size(); ++i) roughness.push_back(defaultLevelRoughness(int(i), int(paths.size())));
     }
     if (roughness.size() != paths.size())
         return Status::error("--level-roughness has " + std::to_string(roughness.size()) + " values for " +
@@ -116,13 +116,39 @@ std::vector<int> GlossyChain::loadedLevels() const
     return out;
 }
 
+double defaultLevelRoughness(int level, int levels)
+{
+    if (levels < 2) return 0.0;
+    const double t = double(level) / double(levels - 1);
+    return t * t;
+}
+
 std::vector<std::string> expandLevelPattern(const std::string& pattern)
 {
-    if (pattern.find("%d") == std::string::npos) return {pattern};
+    // One conversion: %d or %0Nd.
+    size_t start = std::string::npos, end = 0;
+    int conversions = 0;
+    for (size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern[i] != '%') continue;
+        if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+            ++i;
+            continue;
+        }
+        size_t j = i + 1;
+        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j]))) ++j;
+        if (j < pattern.size() && pattern[j] == 'd') {
+            start = i;
+            end = j + 1;
+            ++conversions;
+        }
+    }
+    if (conversions != 1) return {pattern};
+    const std::string spec = pattern.substr(start, end - start);
     std::vector<std::string> out;
-    for (int i = 0; i < 64; ++i) {
-        std::string name = pattern;
-        name.replace(name.find("%d"), 2, std::to_string(i));
+    for (int i = 0; i < 1000; ++i) {
+        char number[64];
+        std::snprintf(number, sizeof number, spec.c_str(), i);
+        const std::string name = pattern.substr(0, start) + number + pattern.substr(end);
         std::error_code ec;
         if (std::filesystem::is_regular_file(name, ec)) {
             out.push_back(name);

@@ -37,7 +37,8 @@ struct LevelPick {
 class GlossyChain {
 public:
     /// `paths` from sharp to rough. `roughness` gives each level's roughness (increasing);
-    /// empty = evenly spaced from 0 (the first) to 1 (the last).
+    /// empty = the schedule `sphmap blur --levels N` writes: level l of n has GGX roughness
+    /// α = (l/(n−1))² (cmgen's), level 0 the sharp map.
     static sphmap::Result<GlossyChain> create(std::vector<std::string> paths, std::vector<double> roughness,
                                               LoadOptions options);
 
@@ -58,8 +59,12 @@ private:
     std::map<int, sphmap::Image> loaded_;
 };
 
-/// Expands "glossy_%d.exr" into the files glossy_0.exr, glossy_1.exr, ... that exist (stopping
-/// at the first missing index after 0 or 1); a name without %d is returned as it is.
+/// The roughness of level `level` of `levels` in the schedule of `sphmap blur --levels`.
+double defaultLevelRoughness(int level, int levels);
+
+/// Expands a printf-style level pattern ("glossy_%d.exr", "glossy_%02d.exr") into the files
+/// that exist, from index 0 (or 1) up to the first missing one; a name without a conversion is
+/// returned as it is.
 std::vector<std::string> expandLevelPattern(const std::string& pattern);
 
 } // namespace sphview

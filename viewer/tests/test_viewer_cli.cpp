@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "sphmap/analytic.h"
 #include "sphmap/io.h"
@@ -106,7 +107,7 @@ TEST(ViewerCli, UsageErrorsExitTwoAndNameTheOption)
         {"--camera fisheye", "--camera"},   {"--view 1,2,3", "--view"},      {"--size 0x10", "--size"},
         {"--size 640", "--size"},           {"--distance 0.5", "--distance"}, {"--light 0,0,0", "--light"},
         {"--color 1,x,1", "--color"},       {"--from nonsense", "--from"},   {"--no-such-option", "no-such-option"},
-        {"--level-roughness 0.5,0.1 --glossy '" + sampleMap() + "'", "--level-roughness"},
+        {"'" + sampleMap() + "' --level-roughness 0.5,0.1", "--level-roughness"},
     };
     for (const auto& [args, option] : cases) {
         const ViewRun r = runView("'" + sampleMap() + "' " + args + " --screenshot '" + tmp() + "/x.png'");
@@ -128,7 +129,7 @@ TEST(ViewerCli, BadFilesExitOneAndNameTheFile)
         {"'" + notImage + "'", "not_an_image.exr"},
         {"'" + sampleMap() + "' --mesh /no/such/mesh.obj", "/no/such/mesh.obj"},
         {"'" + sampleMap() + "' --mesh '" + notObj + "'", "not_a_mesh.obj"},
-        {"'" + sampleMap() + "' --glossy /no/such/glossy_%d.exr", "glossy_%d.exr"},
+        {"/no/such/glossy_%d.exr", "glossy_%d.exr"},
         {"'" + sampleMap() + "' --screenshot /no/such/folder/out.png", "/no/such/folder/out.png"},
     };
     for (const auto& [args, name] : cases) {
@@ -166,11 +167,43 @@ TEST(ViewerCli, ShaderCompileErrorNamesTheFileAndLine)
         << "expected corrected.frag:" << broken << " in\n" << r.output;
 }
 
+TEST(ViewerCli, GlossyChainFromAPatternChangesWithRoughness)
+{
+    // Levels named as `sphmap blur --levels 3 -o glossy_%02d.exr` names them; the sharp one
+    // and two vMF-blurred ones of one analytic environment.
+    const sphmap::AnalyticEnvironment env = sphmap::AnalyticEnvironment::random(4, 10, 20, 600);
+    auto proj = sphmap::makeProjection(sphmap::Layout::Sphere, 128, 128);
+    const double kappas[3] = {0.0, 40.0, 6.0};
+    for (int l = 0; l < 3; ++l) {
+        char name[64];
+        std::snprintf(name, sizeof name, "/chain_%02d.exr", l);
+        ASSERT_TRUE(sphmap::writeImage(tmp() + name, sphmap::renderAnalytic(env, **proj, 2, kappas[l])));
+    }
+    const std::string bunny = std::string(SPHMAP_SHARED_DATA) + "/meshes/bunny.obj";
+    std::vector<sphmap::Image> frames;
+    for (const char* roughness : {"0", "1"}) {
+        const std::string out = tmp() + "/chain_bunny_" + roughness + ".png";
+        const ViewRun r = runView("'" + tmp() + "/chain_%02d.exr' --mesh '" + bunny + "' --blend replace --roughness " +
+                                  roughness + " --size 120x100 --screenshot '" + out + "'");
+        ASSERT_EQ(r.code, 0) << r.output;
+        auto img = sphmap::readImage(out);
+        ASSERT_TRUE(img) << img.message();
+        frames.push_back(std::move(img->image));
+    }
+    double diff = 0;
+    for (size_t i = 0; i < frames[0].pixels.size(); ++i) diff += std::abs(frames[0].pixels[i] - frames[1].pixels[i]);
+    diff /= double(frames[0].pixels.size());
+    // The bunny covers ~20 % of the frame and its reflections lose their lobes when blurred:
+    // a mean change of 0.005 over the whole frame is well below what that gives and well above
+    // an unchanged frame (0).
+    EXPECT_GT(diff, 0.005);
+}
+
 TEST(ViewerCli, HelpListsTheKeys)
 {
     const ViewRun r = runView("--help");
     EXPECT_EQ(r.code, 0);
-    for (const char* word : {"--screenshot", "--glossy", "Keys", "orbit", "replace"})
+    for (const char* word : {"--screenshot", "--roughness", "Keys", "orbit", "replace"})
         EXPECT_NE(r.output.find(word), std::string::npos) << word;
 }
 

@@ -301,7 +301,14 @@ TEST(Glossy, BunnyFrameChangesWithTheLevelAndOnlyUsedLevelsLoad)
         wo.layout = Layout::Sphere;
         ASSERT_TRUE(sphmap::writeImage(paths.back(), analyticSphereMap(env, 256, kappas[i]), wo));
     }
-    auto chain = GlossyChain::create(paths, {}, {});
+    // The default schedule is sphmap blur's: α = (l/(n−1))², so 0, 0.25, 1 for three levels.
+    auto byDefault = GlossyChain::create(paths, {}, {});
+    ASSERT_TRUE(byDefault) << byDefault.message();
+    EXPECT_DOUBLE_EQ(byDefault->roughnessOf(1), 0.25);
+    EXPECT_EQ(byDefault->pick(0.25).lower, 1);
+    EXPECT_FLOAT_EQ(byDefault->pick(0.625).mix, 0.5f);
+    EXPECT_TRUE(byDefault->loadedLevels().empty()) << "nothing is read before it is needed";
+    auto chain = GlossyChain::create(paths, {0.0, 0.5, 1.0}, {});
     ASSERT_TRUE(chain) << chain.message();
     auto mesh = loadObj(std::string(SPHMAP_SHARED_DATA) + "/meshes/bunny.obj");
     ASSERT_TRUE(mesh) << mesh.message();
