@@ -102,37 +102,41 @@ BallOutline outlineFromCone(const BallCone& cone, const PinholeCamera& camera) {
 
 // ---- the mirror-point problem
 
+namespace {
+
+// Safeguarded Newton on g(a) = θ − 2a + atan2(−sin a, k − cos a) over [0, aMax], from a0.
+// g' = −2 + (1 − k·cos a)/(k² − 2k·cos a + 1) < −2 on the bracket: g is monotone.
+double solveMirror(double k, double theta, double aMax, double a, int maxIter) {
+    double lo = 0.0, hi = aMax;
+    a = std::clamp(a, lo, hi);
+    for (int it = 0; it < maxIter; ++it) {
+        const double sa = std::sin(a), ca = std::cos(a);
+        const double ga = theta - 2.0 * a + std::atan2(-sa, k - ca);
+        if (ga > 0) lo = a; else hi = a;
+        const double dg = -2.0 + (1.0 - k * ca) / (k * k - 2.0 * k * ca + 1.0);
+        double next = a - ga / dg;
+        if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
+        const double step = std::abs(next - a);
+        a = next;
+        if (step <= 1e-13 || hi - lo <= 1e-15) break;
+    }
+    return a;
+}
+
+} // namespace
+
 std::optional<double> mirrorNormalAngle(double k, double theta) {
     if (!(k > 1.0) || !std::isfinite(theta)) return std::nullopt;
     theta = std::clamp(theta, 0.0, kPi);
-    const double aMax = std::acos(1.0 / k);
-    const auto g = [&](double a) { return theta - 2.0 * a + std::atan2(-std::sin(a), k - std::cos(a)); };
-    // g' = −2 + (1 − k·cos a)/(k² − 2k·cos a + 1) < −2 on the bracket: g is monotone.
-    const auto dg = [&](double a) {
-        const double c = std::cos(a);
-        return -2.0 + (1.0 - k * c) / (k * k - 2.0 * k * c + 1.0);
-    };
-    double lo = 0.0, hi = aMax;
-    const double gHi = g(hi);
-    if (gHi > 0) {
-        // Beyond the silhouette's reflection: the blind cone (allow rounding at its edge).
-        if (gHi > 1e-12) return std::nullopt;
-        return aMax;
-    }
+    // g(aMax) = θ − π + β (the silhouette's normal reflects at π − β): beyond is the blind cone.
+    const double beta = std::asin(1.0 / k), aMax = 0.5 * kPi - beta;
+    if (theta > kPi - beta + 1e-12) return std::nullopt;
+    if (theta >= kPi - beta) return aMax;
     if (theta == 0) return 0.0;
-    double a = std::clamp(0.5 * theta, lo, hi);  // the orthographic guess
-    for (int it = 0; it < 100; ++it) {
-        const double ga = g(a);
-        if (ga > 0) lo = a; else hi = a;
-        double next = a - ga / dg(a);
-        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-        if (std::abs(next - a) <= 1e-15 * std::max(1.0, a) || hi - lo <= 1e-16) {
-            a = next;
-            break;
-        }
-        a = next;
-    }
-    return a;
+    // Start from one fixed-point step off the orthographic guess θ/2.
+    const double h = 0.5 * theta;
+    const double a0 = 0.5 * (theta - std::atan2(std::sin(h), k - std::cos(h)));
+    return solveMirror(k, theta, aMax, a0, 100);
 }
 
 double mirrorNormalAngleFixedPoint(double k, double theta, int iterations) {
@@ -167,6 +171,12 @@ MirrorBallPhoto MirrorBallPhoto::perspective(int width, int height, const Pinhol
     p.c2m1_ = t * t;
     p.e1_ = -p.cone_.axis;
     p.outline_ = outlineFromCone(p.cone_, camera);
+    // a(θ) on a uniform grid over [0, π − β]: a start one Newton step from the root (the grid's
+    // linear interpolation is off by ~h²/8·|a''| ≈ 1e-7 rad, Newton squares that).
+    const double thetaMax = kPi - cone.betaRad;
+    p.thetaStep_ = thetaMax / (kTableSize - 1);
+    p.table_.resize(kTableSize);
+    for (int i = 0; i < kTableSize; ++i) p.table_[size_t(i)] = *mirrorNormalAngle(k, std::min(i * p.thetaStep_, thetaMax));
     return p;
 }
 
@@ -253,9 +263,19 @@ std::optional<Vec2> MirrorBallPhoto::dirToPixel(const Vec3& dir) const {
     const double s = glm::length(perp);
     const double theta = std::atan2(s, c);
     const Vec3 e2 = s > 1e-300 ? perp / s : anyPerpendicular(e1_);
-    const auto a = mirrorNormalAngle(cone_.distance(), theta);
-    if (!a) return std::nullopt;
-    const Vec3 n = std::cos(*a) * e1_ + std::sin(*a) * e2;
+    const double beta = cone_.betaRad;
+    if (theta > kPi - beta + 1e-12) return std::nullopt;
+    double a;
+    if (theta >= kPi - beta) {
+        a = 0.5 * kPi - beta;
+    } else {
+        const double f = theta / thetaStep_;
+        const int i = std::min(int(f), kTableSize - 2);
+        const double w = f - i;
+        const double a0 = table_[size_t(i)] + w * (table_[size_t(i) + 1] - table_[size_t(i)]);
+        a = solveMirror(cone_.distance(), theta, 0.5 * kPi - beta, a0, 100);
+    }
+    const Vec3 n = std::cos(a) * e1_ + std::sin(a) * e2;
     return camera_.project(centre_ + n);
 }
 
@@ -272,7 +292,11 @@ Vec3 MirrorBallPhoto::pixelToDirExtended(const Vec2& pixel) const {
 
 bool MirrorBallPhoto::texelValid(int x, int y) const {
     if (x < 0 || y < 0 || x >= width() || y >= height()) return false;
-    return normalAt(Vec2(x + 0.5, y + 0.5)).has_value();
+    if (model_ == BallModel::Orthographic) return normalAt(Vec2(x + 0.5, y + 0.5)).has_value();
+    // The ray v (not normalised) hits the ball when |C × v|² ≤ |v|² and it points toward C.
+    const Vec3 v(x + 0.5 - camera_.principalPoint.x, camera_.principalPoint.y - (y + 0.5), -camera_.focalPx);
+    const Vec3 c = glm::cross(centre_, v);
+    return glm::dot(c, c) <= glm::dot(v, v) && glm::dot(v, centre_) > 0;
 }
 
 double MirrorBallPhoto::solidAngleDensity(const Vec2& pixel) const {

@@ -7,6 +7,7 @@
 // Image positions: x right, y down, origin at the top-left corner, pixel centres at +0.5.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sphmap/projection.h"
 
@@ -109,6 +110,10 @@ private:
     double c2m1_ = 0;
     // Frame with e1 from the ball's centre toward the pinhole.
     Vec3 e1_{0, 0, 1};
+    // Perspective: the mirror normal's angle a(θ) tabulated, to start Newton next to the root.
+    static constexpr int kTableSize = 2048;
+    std::vector<double> table_;
+    double thetaStep_ = 1;
 };
 
 /// Solves the mirror-point problem for a ball at distance k (ball radii) and a reflected

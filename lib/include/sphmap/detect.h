@@ -1,0 +1,65 @@
+#pragma once
+// Finding the mirror ball in a photo: a coarse search (OpenCV's Hough circles plus a few
+// frame-centred guesses), then sub-pixel edge points along rays from the centre and a robust
+// geometric circle (or ellipse) fit, with a confidence that says when not to trust it.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sphmap/image.h"
+#include "sphmap/mirror_ball.h"
+#include "sphmap/report.h"
+#include "sphmap/status.h"
+
+namespace sphmap {
+
+struct DetectOptions {
+    /// Longest side of the reduced image the coarse search runs on.
+    int coarseSize = 512;
+    /// Rays from the centre on which edge points are looked for.
+    int rays = 720;
+    /// Fit an ellipse instead of a circle (an off-axis ball seen through a wide lens).
+    bool ellipse = false;
+    /// Skip the coarse search and refine from this outline (the user's rough circle).
+    std::optional<BallOutline> initial;
+    Reporter reporter;
+};
+
+/// One edge point found on a ray.
+struct EdgePoint {
+    Vec2 pos{0, 0};       ///< image position (pixels)
+    double strength = 0;  ///< |radial derivative| of the tonemapped luminance at the peak
+    bool inlier = false;  ///< used by the final fit
+};
+
+/// The fitted ball and how far to trust it.
+struct BallDetection {
+    BallOutline outline;
+    /// 0 (no idea) to 1 (every ray agrees); the CLI refuses below 0.5 by default.
+    double confidence = 0;
+    double inlierFraction = 0;   ///< of the rays whose search window lies in the image
+    double frameCoverage = 0;    ///< fraction of rays whose window lies in the image
+    double largestGapDeg = 0;    ///< largest angular gap between inlier rays
+    double residualRmsPx = 0;    ///< RMS distance of the inliers to the outline
+    double runnerUpScore = 0;    ///< score of the best clearly different candidate (0..1)
+    double score = 0;            ///< score of the chosen candidate (0..1)
+    std::vector<EdgePoint> edges;
+    /// Plain-language reasons for a lowered confidence ("the edge was found on 31 % of rays").
+    std::vector<std::string> doubts;
+};
+
+/// Finds the ball. Fails only on unusable input (empty image); a doubtful result comes back
+/// with a low confidence and its doubts.
+Result<BallDetection> detectBall(const Image& photo, const DetectOptions& options = {});
+
+/// Robust geometric circle fit (Gauss–Newton on the orthogonal distances, Tukey weights,
+/// started from the Kåsa fit). `weights` may be empty. Empty when under 3 points.
+std::optional<BallOutline> fitCircle(const std::vector<Vec2>& points, std::vector<double>* residuals = nullptr);
+/// Robust ellipse fit (Fitzgibbon's direct fit, refitted without outliers).
+std::optional<BallOutline> fitEllipse(const std::vector<Vec2>& points, std::vector<double>* residuals = nullptr);
+
+/// Draws the outline (green), inlier edge points (yellow) and outliers (red) onto a copy of the
+/// photo, scaled so that the photo's 99th-percentile luminance is white.
+Image detectionOverlay(const Image& photo, const BallDetection& detection);
+
+} // namespace sphmap

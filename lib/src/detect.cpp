@@ -1,0 +1,545 @@
+// Finding the mirror ball: coarse candidates (Hough circles on a reduced image, plus
+// frame-centred guesses for pre-cropped balls), each refined on the reduced image by edge
+// points along rays and a robust fit; the best one refined again at full resolution with
+// sub-pixel edge points (DESIGN.md §4: Hough only to initialise).
+#include "sphmap/detect.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "sphmap/parallel.h"
+
+namespace sphmap {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Tonemapped luminance: sqrt(L / (1 + L)), monotone and bounded so that HDR highlights do not
+// swamp the edge search and 8-bit photos keep roughly their encoded contrast.
+struct Gray {
+    int w = 0, h = 0;
+    std::vector<float> v;
+    float at(int x, int y) const { return v[size_t(y) * size_t(w) + size_t(x)]; }
+    // Bilinear at a continuous position (pixel centres at +0.5); caller keeps it inside.
+    float sample(double x, double y) const {
+        const double fx = std::clamp(x - 0.5, 0.0, double(w - 1)), fy = std::clamp(y - 0.5, 0.0, double(h - 1));
+        const int x0 = std::min(int(fx), w - 2 < 0 ? 0 : w - 2), y0 = std::min(int(fy), h - 2 < 0 ? 0 : h - 2);
+        const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+        const float ax = float(fx - x0), ay = float(fy - y0);
+        const float a = at(x0, y0) + ax * (at(x1, y0) - at(x0, y0));
+        const float b = at(x0, y1) + ax * (at(x1, y1) - at(x0, y1));
+        return a + ay * (b - a);
+    }
+    bool inside(double x, double y, double margin) const {
+        return x >= margin && y >= margin && x <= w - margin && y <= h - margin;
+    }
+};
+
+Gray toGray(const Image& img) {
+    Gray g;
+    g.w = img.width;
+    g.h = img.height;
+    g.v.resize(img.pixelCount());
+    const int nc = img.channels;
+    parallelFor(img.height, 16, 0, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y) {
+            for (int x = 0; x < img.width; ++x) {
+                const float* p = img.at(x, y);
+                double L = nc >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
+                if (!(L > 0)) L = 0;  // NaN and negatives
+                if (L > 1e30) L = 1e30;
+                g.v[size_t(y) * size_t(img.width) + size_t(x)] = float(std::sqrt(L / (1.0 + L)));
+            }
+        }
+    });
+    return g;
+}
+
+Gray reduce(const Gray& g, double scale) {
+    const int w = std::max(8, int(std::lround(g.w * scale))), h = std::max(8, int(std::lround(g.h * scale)));
+    cv::Mat src(g.h, g.w, CV_32F, const_cast<float*>(g.v.data()));
+    cv::Mat dst;
+    cv::resize(src, dst, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    Gray out;
+    out.w = w;
+    out.h = h;
+    out.v.assign(dst.ptr<float>(0), dst.ptr<float>(0) + size_t(w) * size_t(h));
+    return out;
+}
+
+struct Peak {
+    double r = 0;
+    double strength = 0;
+};
+
+// Local maxima of |d/dr| of the tangentially averaged, Gaussian-smoothed radial profile on
+// [r0, r1] along the ray c + r·u. Empty `valid` when too little of the window is in the image.
+struct RayProfile {
+    bool valid = false;
+    std::vector<Peak> peaks;  // strongest first
+};
+
+RayProfile rayPeaks(const Gray& g, const Vec2& c, const Vec2& u, double r0, double r1, double sigma, double step) {
+    RayProfile out;
+    r0 = std::max(r0, 2.0);
+    const Vec2 t(-u.y, u.x);
+    const double pad = 3.0 * sigma;
+    // Keep the part of [r0 − pad, r1 + pad] that lies in the image (a ball cut by the frame).
+    const double margin = 1.0 + std::max(1.0, sigma);
+    double lo = r0 - pad, hi = r1 + pad;
+    const auto in = [&](double r) { const Vec2 p = c + r * u; return g.inside(p.x, p.y, margin); };
+    if (!in(lo) && !in(hi)) {
+        // Both ends outside: find an inside stretch, if any, by scanning.
+        double a = -1;
+        for (double r = lo; r <= hi; r += step) if (in(r)) { a = r; break; }
+        if (a < 0) return out;
+        lo = a;
+    }
+    while (lo < hi && !in(lo)) lo += step;
+    while (hi > lo && !in(hi)) hi -= step;
+    if (hi - lo < 0.5 * (r1 - r0) + 2 * pad) return out;
+    const int n = int((hi - lo) / step) + 1;
+    if (n < 8) return out;
+    std::vector<float> prof(static_cast<size_t>(n));
+    const double tw = std::max(1.0, sigma);
+    for (int i = 0; i < n; ++i) {
+        const Vec2 p = c + (lo + i * step) * u;
+        prof[size_t(i)] = (g.sample(p.x - tw * t.x, p.y - tw * t.y) + g.sample(p.x, p.y) + g.sample(p.x + tw * t.x, p.y + tw * t.y)) / 3.0f;
+    }
+    // Gaussian smoothing (σ in samples), then the central-difference derivative.
+    const double s = std::max(0.5, sigma / step);
+    const int kr = int(std::ceil(3 * s));
+    std::vector<double> k(static_cast<size_t>(2 * kr + 1));
+    double ks = 0;
+    for (int i = -kr; i <= kr; ++i) ks += k[size_t(i + kr)] = std::exp(-0.5 * i * i / (s * s));
+    std::vector<double> sm(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+        double acc = 0, wsum = 0;
+        for (int j = -kr; j <= kr; ++j) {
+            const int q = i + j;
+            if (q < 0 || q >= n) continue;
+            acc += k[size_t(j + kr)] * prof[size_t(q)];
+            wsum += k[size_t(j + kr)];
+        }
+        sm[size_t(i)] = acc / wsum;
+    }
+    std::vector<double> d(static_cast<size_t>(n), 0.0);
+    for (int i = 1; i + 1 < n; ++i) d[size_t(i)] = std::abs(sm[size_t(i + 1)] - sm[size_t(i - 1)]) / (2 * step);
+    const int iLo = std::max(2, int(std::ceil((std::max(r0, lo + pad) - lo) / step)));
+    const int iHi = std::min(n - 3, int(std::floor((std::min(r1, hi - pad) - lo) / step)));
+    out.valid = iHi - iLo >= 3;
+    for (int i = iLo; i <= iHi; ++i) {
+        if (d[size_t(i)] <= 0 || d[size_t(i)] < d[size_t(i - 1)] || d[size_t(i)] < d[size_t(i + 1)]) continue;
+        if (d[size_t(i)] == d[size_t(i - 1)]) continue;  // one peak per plateau
+        // Parabola through the three derivative samples.
+        const double a = d[size_t(i - 1)], b = d[size_t(i)], cc = d[size_t(i + 1)];
+        const double den = a - 2 * b + cc;
+        const double off = den < 0 ? std::clamp(0.5 * (a - cc) / den, -0.5, 0.5) : 0.0;
+        out.peaks.push_back({lo + (i + off) * step, b - 0.25 * (a - cc) * off});
+    }
+    std::sort(out.peaks.begin(), out.peaks.end(), [](const Peak& a, const Peak& b) { return a.strength > b.strength; });
+    if (out.peaks.size() > 4) out.peaks.resize(4);
+    return out;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    const size_t m = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + long(m), v.end());
+    return v[m];
+}
+
+// Geometric circle fit from a start, with Tukey weights (IRLS + Gauss–Newton).
+std::optional<BallOutline> robustCircle(const std::vector<Vec2>& pts, BallOutline start, double minScale,
+                                        std::vector<double>* residuals) {
+    if (pts.size() < 3) return std::nullopt;
+    double cx = start.center.x, cy = start.center.y, r = start.meanRadius();
+    std::vector<double> e(pts.size()), w(pts.size(), 1.0);
+    const auto computeResiduals = [&] {
+        for (size_t i = 0; i < pts.size(); ++i) e[i] = std::hypot(pts[i].x - cx, pts[i].y - cy) - r;
+    };
+    for (int outer = 0; outer < 12; ++outer) {
+        computeResiduals();
+        std::vector<double> ae(e.size());
+        for (size_t i = 0; i < e.size(); ++i) ae[i] = std::abs(e[i]);
+        const double scale = std::max(minScale, 1.4826 * median(ae));
+        const double cT = 4.685 * scale;
+        for (size_t i = 0; i < e.size(); ++i) {
+            const double q = e[i] / cT;
+            w[i] = std::abs(q) < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
+        }
+        for (int gn = 0; gn < 4; ++gn) {
+            double A[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, b[3] = {0, 0, 0};
+            for (size_t i = 0; i < pts.size(); ++i) {
+                if (w[i] <= 0) continue;
+                const double dx = pts[i].x - cx, dy = pts[i].y - cy, dist = std::hypot(dx, dy);
+                if (dist <= 0) continue;
+                const double J[3] = {-dx / dist, -dy / dist, -1.0};
+                const double res = dist - r;
+                for (int a = 0; a < 3; ++a) {
+                    b[a] -= w[i] * J[a] * res;
+                    for (int c = 0; c < 3; ++c) A[a][c] += w[i] * J[a] * J[c];
+                }
+            }
+            // Solve the 3×3 system (Cramer).
+            const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                               A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+            if (!(std::abs(det) > 1e-300)) return std::nullopt;
+            double x[3];
+            for (int col = 0; col < 3; ++col) {
+                double M[3][3];
+                for (int a = 0; a < 3; ++a)
+                    for (int c = 0; c < 3; ++c) M[a][c] = c == col ? b[a] : A[a][c];
+                x[col] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                          M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+            }
+            cx += x[0];
+            cy += x[1];
+            r += x[2];
+            if (std::abs(x[0]) + std::abs(x[1]) + std::abs(x[2]) < 1e-10 * r) break;
+        }
+        if (!(r > 0) || !std::isfinite(cx) || !std::isfinite(cy)) return std::nullopt;
+    }
+    computeResiduals();
+    if (residuals) *residuals = e;
+    return BallOutline::circle(Vec2(cx, cy), r);
+}
+
+// Approximate orthogonal distance of p to an ellipse: the radial excess scaled by the local
+// radius.
+double ellipseResidual(const BallOutline& o, const Vec2& p) {
+    const double nr = o.normalizedRadius(p);
+    const double len = glm::length(p - o.center);
+    return nr > 0 ? len - len / nr : 0.0;
+}
+
+std::optional<BallOutline> robustEllipse(const std::vector<Vec2>& pts, BallOutline start, double minScale,
+                                         std::vector<double>* residuals) {
+    if (pts.size() < 6) return std::nullopt;
+    BallOutline cur = start;
+    std::vector<double> e(pts.size());
+    for (int it = 0; it < 6; ++it) {
+        for (size_t i = 0; i < pts.size(); ++i) e[i] = ellipseResidual(cur, pts[i]);
+        std::vector<double> ae(e.size());
+        for (size_t i = 0; i < e.size(); ++i) ae[i] = std::abs(e[i]);
+        const double scale = std::max(minScale, 1.4826 * median(ae));
+        std::vector<cv::Point2f> in;
+        // Subtract the centre for float precision.
+        for (size_t i = 0; i < pts.size(); ++i)
+            if (std::abs(e[i]) < 3.0 * scale) in.emplace_back(float(pts[i].x - start.center.x), float(pts[i].y - start.center.y));
+        if (in.size() < 6) break;
+        const cv::RotatedRect rr = cv::fitEllipseDirect(in);
+        BallOutline o;
+        o.center = start.center + Vec2(rr.center.x, rr.center.y);
+        double a = 0.5 * rr.size.width, b = 0.5 * rr.size.height, ang = rr.angle * kPi / 180.0;
+        if (b > a) {
+            std::swap(a, b);
+            ang += 0.5 * kPi;
+        }
+        o.semiMajor = a;
+        o.semiMinor = b;
+        o.angleRad = std::remainder(ang, kPi);
+        if (!(a > 0) || !(b > 0) || !std::isfinite(o.center.x)) break;
+        cur = o;
+    }
+    for (size_t i = 0; i < pts.size(); ++i) e[i] = ellipseResidual(cur, pts[i]);
+    if (residuals) *residuals = e;
+    return cur;
+}
+
+std::optional<BallOutline> kasaCircle(const std::vector<Vec2>& pts) {
+    if (pts.size() < 3) return std::nullopt;
+    Vec2 m(0.0);
+    for (const auto& p : pts) m += p;
+    m /= double(pts.size());
+    // x² + y² + a·x + b·y + c = 0 in centred coordinates, least squares.
+    double S[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, T[3] = {0, 0, 0};
+    for (const auto& p0 : pts) {
+        const Vec2 p = p0 - m;
+        const double row[3] = {p.x, p.y, 1.0}, rhs = -(p.x * p.x + p.y * p.y);
+        for (int a = 0; a < 3; ++a) {
+            T[a] += row[a] * rhs;
+            for (int c = 0; c < 3; ++c) S[a][c] += row[a] * row[c];
+        }
+    }
+    cv::Matx33d A(S[0][0], S[0][1], S[0][2], S[1][0], S[1][1], S[1][2], S[2][0], S[2][1], S[2][2]);
+    cv::Vec3d B(T[0], T[1], T[2]), x;
+    if (!cv::solve(A, B, x, cv::DECOMP_SVD)) return std::nullopt;
+    const double cx = -0.5 * x[0], cy = -0.5 * x[1], r2 = cx * cx + cy * cy - x[2];
+    if (!(r2 > 0)) return std::nullopt;
+    return BallOutline::circle(m + Vec2(cx, cy), std::sqrt(r2));
+}
+
+struct Fit {
+    BallOutline outline;
+    std::vector<EdgePoint> edges;
+    int rays = 0, valid = 0, inliers = 0;
+    double rms = 0, gapDeg = 360, score = 0;
+    bool ok = false;
+};
+
+// Edge points along rays around `start` within ±window of its outline, then a robust fit;
+// repeated for each window. `tol` is the inlier distance for the score.
+Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>& windows, double sigma, double step,
+           double tol, double minScale, bool ellipse) {
+    Fit fit;
+    fit.rays = rays;
+    BallOutline cur = start;
+    for (size_t pass = 0; pass < windows.size(); ++pass) {
+        const double win = windows[pass];
+        std::vector<Vec2> pts;
+        std::vector<EdgePoint> edges;
+        std::vector<double> angles;
+        int valid = 0;
+        for (int i = 0; i < rays; ++i) {
+            const double phi = 2 * kPi * (i + 0.5) / rays;
+            const Vec2 u(std::cos(phi), std::sin(phi));
+            const double rho = glm::length(cur.pointAt(phi) - cur.center);
+            const RayProfile pr = rayPeaks(g, cur.center, u, rho - win, rho + win, sigma, step);
+            if (!pr.valid) continue;
+            ++valid;
+            if (pr.peaks.empty()) continue;
+            // First pass: the strongest edge; later: the nearest of the strong ones.
+            const Peak* best = &pr.peaks[0];
+            if (pass > 0) {
+                double bestD = 1e300;
+                for (const auto& p : pr.peaks) {
+                    if (p.strength < 0.3 * pr.peaks[0].strength) continue;
+                    const double dd = std::abs(p.r - rho);
+                    if (dd < bestD) { bestD = dd; best = &p; }
+                }
+            }
+            const Vec2 pos = cur.center + best->r * u;
+            pts.push_back(pos);
+            angles.push_back(phi);
+            edges.push_back({pos, best->strength, false});
+        }
+        if (pts.size() < 6) return fit;
+        std::vector<double> res;
+        std::optional<BallOutline> o = ellipse && pass + 1 == windows.size() ? robustEllipse(pts, cur, minScale, &res)
+                                                                               : robustCircle(pts, cur, minScale, &res);
+        if (!o) return fit;
+        // Reject fits that ran away from the search window (a fit of clutter).
+        if (glm::length(o->center - cur.center) > 2 * win + 0.5 * cur.meanRadius() || o->meanRadius() < 4) return fit;
+        cur = *o;
+        fit.valid = valid;
+        fit.inliers = 0;
+        double ss = 0;
+        std::vector<double> inAngles;
+        for (size_t i = 0; i < pts.size(); ++i) {
+            const bool in = std::abs(res[i]) <= tol;
+            edges[i].inlier = in;
+            if (in) {
+                ++fit.inliers;
+                ss += res[i] * res[i];
+                inAngles.push_back(angles[i]);
+            }
+        }
+        fit.rms = fit.inliers ? std::sqrt(ss / fit.inliers) : 0;
+        fit.gapDeg = 360;
+        if (inAngles.size() >= 2) {
+            double gap = 2 * kPi - (inAngles.back() - inAngles.front());
+            for (size_t i = 1; i < inAngles.size(); ++i) gap = std::max(gap, inAngles[i] - inAngles[i - 1]);
+            fit.gapDeg = gap * 180 / kPi;
+        }
+        fit.edges = std::move(edges);
+    }
+    fit.outline = cur;
+    fit.ok = fit.valid > 0;
+    // Inlier share of the rays that could see an edge, discounted when little of the outline
+    // is in the frame.
+    if (fit.ok) fit.score = double(fit.inliers) / fit.valid * (0.5 + 0.5 * double(fit.valid) / rays);
+    return fit;
+}
+
+bool similar(const BallOutline& a, const BallOutline& b, double frac) {
+    const double r = std::max(a.meanRadius(), b.meanRadius());
+    return glm::length(a.center - b.center) < frac * r && std::abs(a.meanRadius() - b.meanRadius()) < frac * r;
+}
+
+BallOutline scaled(const BallOutline& o, double s) {
+    BallOutline r = o;
+    r.center = (o.center) * s;
+    r.semiMajor *= s;
+    r.semiMinor *= s;
+    return r;
+}
+
+} // namespace
+
+std::optional<BallOutline> fitCircle(const std::vector<Vec2>& points, std::vector<double>* residuals) {
+    const auto start = kasaCircle(points);
+    if (!start) return std::nullopt;
+    return robustCircle(points, *start, 1e-9 * start->meanRadius(), residuals);
+}
+
+std::optional<BallOutline> fitEllipse(const std::vector<Vec2>& points, std::vector<double>* residuals) {
+    const auto start = kasaCircle(points);
+    if (!start) return std::nullopt;
+    return robustEllipse(points, *start, 1e-9 * start->meanRadius(), residuals);
+}
+
+Result<BallDetection> detectBall(const Image& photo, const DetectOptions& options) {
+    if (photo.empty() || photo.width < 16 || photo.height < 16)
+        return Status::error("the photo is too small to look for a ball in (" + std::to_string(photo.width) + "×" +
+                             std::to_string(photo.height) + ")");
+    options.reporter.step("detect", 0.0);
+    const Gray full = toGray(photo);
+    const int longest = std::max(photo.width, photo.height);
+    const double s = std::min(1.0, double(options.coarseSize) / longest);
+    const Gray coarse = s < 1.0 ? reduce(full, s) : full;
+    const int minDim = std::min(coarse.w, coarse.h), maxDim = std::max(coarse.w, coarse.h);
+    const int rays = std::max(64, options.rays);
+
+    // ---- coarse candidates (in coarse pixels)
+    std::vector<BallOutline> cands;
+    if (options.initial) {
+        cands.push_back(scaled(*options.initial, s));
+    } else {
+        cv::Mat g8(coarse.h, coarse.w, CV_8U);
+        for (int y = 0; y < coarse.h; ++y)
+            for (int x = 0; x < coarse.w; ++x) g8.at<uint8_t>(y, x) = uint8_t(std::clamp(coarse.at(x, y) * 255.0f + 0.5f, 0.0f, 255.0f));
+        cv::GaussianBlur(g8, g8, cv::Size(0, 0), 1.5);
+        std::vector<cv::Vec3f> circles;
+        cv::HoughCircles(g8, circles, cv::HOUGH_GRADIENT, 1.0, minDim * 0.05, 60, 20, int(minDim * 0.08), int(maxDim * 0.6));
+        for (size_t i = 0; i < circles.size() && cands.size() < 24; ++i)
+            cands.push_back(BallOutline::circle(Vec2(circles[i][0], circles[i][1]), circles[i][2]));
+        // Pre-cropped balls fill the frame; Hough often misses circles cut by the frame.
+        for (double f : {0.5, 0.46, 0.4, 0.32})
+            cands.push_back(BallOutline::circle(Vec2(0.5 * coarse.w, 0.5 * coarse.h), f * minDim));
+    }
+    options.reporter.step("detect", 0.2);
+
+    // ---- refine each candidate on the reduced image
+    const double cSigma = 1.0, cStep = 0.5, cTol = 1.5;
+    std::vector<Fit> fits;
+    for (const auto& c : cands) {
+        const double r = c.meanRadius();
+        Fit f = refine(coarse, c, 256, {0.2 * r, 0.08 * r, 0.03 * r + 2, 4.0}, cSigma, cStep, cTol, 0.3, false);
+        if (!f.ok) continue;
+        const BallOutline& o = f.outline;
+        // A ball mostly outside the frame or tiny is not what the photographer meant.
+        if (o.meanRadius() < 0.04 * minDim || o.meanRadius() > 1.5 * maxDim) continue;
+        fits.push_back(std::move(f));
+    }
+    options.reporter.step("detect", 0.6);
+    if (fits.empty()) {
+        BallDetection none;
+        none.confidence = 0;
+        none.doubts.push_back("no circular edge found in the photo");
+        return none;
+    }
+    std::sort(fits.begin(), fits.end(), [](const Fit& a, const Fit& b) { return a.score > b.score; });
+    const Fit& best = fits[0];
+    double runnerUp = 0;
+    for (size_t i = 1; i < fits.size(); ++i)
+        if (!similar(fits[i].outline, best.outline, 0.03)) {
+            runnerUp = fits[i].score;
+            break;
+        }
+
+    // ---- full-resolution refinement, sub-pixel edge points
+    const BallOutline start = scaled(best.outline, 1.0 / s);
+    const double R = start.meanRadius();
+    const double sigma = std::max(0.7, 0.6 / s);   // edge blur of the reduction, at full res
+    const double step = std::clamp(sigma / 4, 0.1, 1.0);
+    const double tol = std::max(1.0, 0.002 * R);    // inlier distance for the confidence
+    const double w0 = 3.0 / s + 3 * sigma;
+    Fit fine = refine(full, start, rays, {w0, 0.5 * w0 + 2 * sigma, 4 * sigma + 1, 3 * sigma + 1}, sigma, step, tol,
+                      0.05, options.ellipse);
+    options.reporter.step("detect", 1.0);
+
+    BallDetection det;
+    if (!fine.ok) {
+        det.outline = start;
+        det.confidence = 0;
+        det.doubts.push_back("the full-resolution refinement found no edge around the coarse circle");
+        return det;
+    }
+    det.outline = fine.outline;
+    det.edges = std::move(fine.edges);
+    det.inlierFraction = fine.valid ? double(fine.inliers) / fine.valid : 0;
+    det.frameCoverage = double(fine.valid) / rays;
+    det.largestGapDeg = fine.gapDeg;
+    det.residualRmsPx = fine.rms;
+    det.score = best.score;
+    det.runnerUpScore = runnerUp;
+
+    // ---- confidence: agreement of the rays, spread of the agreeing rays, no close rival
+    double conf = std::clamp((det.inlierFraction - 0.2) / (0.55 - 0.2), 0.0, 1.0);
+    char buf[200];
+    if (det.inlierFraction < 0.55) {
+        std::snprintf(buf, sizeof buf, "the outline agrees with the edge found on only %.0f %% of the rays", 100 * det.inlierFraction);
+        det.doubts.push_back(buf);
+    }
+    if (det.largestGapDeg > 120) {
+        conf *= det.largestGapDeg > 200 ? 0.3 : 0.7;
+        std::snprintf(buf, sizeof buf, "no edge along %.0f° of the outline", det.largestGapDeg);
+        det.doubts.push_back(buf);
+    }
+    if (det.frameCoverage < 0.25) {
+        conf *= 0.6;
+        det.doubts.push_back("most of the outline lies outside the frame");
+    }
+    if (runnerUp > 0.85 * best.score && best.score > 0) {
+        conf *= 0.6;
+        std::snprintf(buf, sizeof buf, "another circle fits almost as well (score %.2f vs %.2f)", runnerUp, best.score);
+        det.doubts.push_back(buf);
+    }
+    det.confidence = std::clamp(conf, 0.0, 1.0);
+    return det;
+}
+
+Image detectionOverlay(const Image& photo, const BallDetection& det) {
+    Image out(photo.width, photo.height, 3);
+    // Exposure: the 99th percentile of luminance (on a sample) becomes 1.
+    std::vector<float> lum;
+    const size_t n = photo.pixelCount(), stride = std::max<size_t>(1, n / 20000);
+    for (size_t i = 0; i < n; i += stride) {
+        const float* p = photo.pixels.data() + i * size_t(photo.channels);
+        const float L = photo.channels >= 3 ? 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2] : p[0];
+        if (std::isfinite(L)) lum.push_back(L);
+    }
+    float scale = 1;
+    if (!lum.empty()) {
+        std::nth_element(lum.begin(), lum.begin() + long(lum.size() * 99 / 100), lum.end());
+        const float p99 = lum[lum.size() * 99 / 100];
+        if (p99 > 0) scale = 1.0f / p99;
+    }
+    for (int y = 0; y < photo.height; ++y)
+        for (int x = 0; x < photo.width; ++x) {
+            const float* p = photo.at(x, y);
+            float* q = out.at(x, y);
+            for (int c = 0; c < 3; ++c) {
+                const float v = p[photo.channels >= 3 ? c : 0] * scale;
+                q[c] = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+            }
+        }
+    const int thick = std::max(1, int(std::lround(std::max(photo.width, photo.height) / 800.0)));
+    const auto dot = [&](double cx, double cy, int rad, float r, float g, float b) {
+        for (int dy = -rad; dy <= rad; ++dy)
+            for (int dx = -rad; dx <= rad; ++dx) {
+                const int x = int(std::floor(cx)) + dx, y = int(std::floor(cy)) + dy;
+                if (x < 0 || y < 0 || x >= out.width || y >= out.height) continue;
+                float* q = out.at(x, y);
+                q[0] = r;
+                q[1] = g;
+                q[2] = b;
+            }
+    };
+    const BallOutline& o = det.outline;
+    const int steps = std::max(64, int(8 * kPi * o.semiMajor));
+    for (int i = 0; i < steps; ++i) {
+        const Vec2 p = o.pointAt(2 * kPi * i / steps);
+        dot(p.x, p.y, thick / 2, 0, 1, 0);
+    }
+    for (const auto& e : det.edges) dot(e.pos.x, e.pos.y, thick, e.inlier ? 1.0f : 1.0f, e.inlier ? 1.0f : 0.0f, 0.0f);
+    dot(o.center.x, o.center.y, 2 * thick, 0, 1, 0);
+    return out;
+}
+
+} // namespace sphmap

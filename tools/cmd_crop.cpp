@@ -1,0 +1,345 @@
+// sphmap crop: a photo of a mirror ball (or its brackets) → an environment map in any layout.
+// Find the ball (or take --circle / --ellipse), model the camera (exact perspective when the
+// focal length is known, orthographic otherwise), and resample through MirrorBallPhoto.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+
+#include "command.h"
+#include "sphmap/detect.h"
+#include "sphmap/merge.h"
+#include "sphmap/mirror_ball.h"
+#include "sphmap/resample.h"
+
+namespace sphmap::cli {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+// The diagonal of a 36 × 24 mm frame: "35 mm equivalent" focal lengths are defined on it.
+constexpr double kFullFrameDiagonalMm = 43.2666;
+
+struct CropArgs {
+    std::vector<std::string> inputs;
+    std::string output, to = "latlong", size, filter = "area", rotate, circle, ellipse, fit = "circle";
+    std::string debugOverlay, principalPoint, times;
+    double hfovDeg = 0, focalPx = 0, focalMm = 0, sensorMm = 0, distance = 0, ballDiameter = 0;
+    double minConfidence = 0.5;
+    bool orthographic = false, json = false, align = false;
+    InputOptions in;
+    OutputOptions out;
+};
+
+std::string jsonString(const std::string& s) {
+    std::string o = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') o += '\\';
+        if (static_cast<unsigned char>(c) < 0x20) {
+            char b[8];
+            std::snprintf(b, sizeof b, "\\u%04x", c);
+            o += b;
+            continue;
+        }
+        o += c;
+    }
+    return o + "\"";
+}
+
+std::string num(double v, int prec = 4) {
+    if (!std::isfinite(v)) return "null";
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*f", prec, v);
+    return b;
+}
+
+std::vector<double> parseList(const std::string& text, const std::string& option, size_t count) {
+    std::vector<double> v;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        try {
+            size_t used = 0;
+            const double d = std::stod(item, &used);
+            if (used != item.size() || !std::isfinite(d)) throw std::invalid_argument(item);
+            v.push_back(d);
+        } catch (const std::exception&) {
+            throw UsageError(option + ": '" + item + "' is not a number (in '" + text + "')");
+        }
+    }
+    if (count && v.size() != count)
+        throw UsageError(option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
+    return v;
+}
+
+// Loads the photo, or merges the brackets into one.
+LoadedImage loadPhotos(const CropArgs& a, const std::string& cmd) {
+    if (a.inputs.size() == 1) return loadInput(a.inputs[0], a.in, cmd);
+    std::vector<Image> brackets;
+    std::vector<double> times;
+    LoadedImage first;
+    const std::vector<double> given = a.times.empty() ? std::vector<double>{} : parseList(a.times, "--times", a.inputs.size());
+    for (size_t i = 0; i < a.inputs.size(); ++i) {
+        ReadOptions ro{.colorSpace = "linear", .maxPixels = a.in.maxPixels};
+        auto r = readImage(a.inputs[i], ro);
+        if (!r) throw RuntimeError(r.message());
+        if (r->info.bitsPerSample != 8)
+            throw UsageError("several inputs are merged as 8-bit brackets, but " + a.inputs[i] + " has " +
+                             std::to_string(r->info.bitsPerSample) + "-bit samples (merge HDRs yourself, or crop one)");
+        if (!given.empty()) times.push_back(given[i]);
+        else if (r->info.exposureTime) times.push_back(*r->info.exposureTime);
+        else throw UsageError("no exposure time in " + a.inputs[i] + " (EXIF ExposureTime): give --times t1,t2,...");
+        if (i == 0) first = *r;
+        brackets.push_back(std::move(r->image));
+    }
+    MergeOptions mo;
+    mo.align = a.align;
+    mo.reporter = makeReporter(cmd);
+    auto merged = mergeBrackets(brackets, times, mo);
+    if (!merged) throw RuntimeError(merged.message());
+    if (merged->misaligned && !a.align)
+        throw RuntimeError(std::to_string(merged->misaligned) +
+                           " bracket(s) are shifted against the middle exposure by more than 1 px; add --align");
+    note(cmd, "merged " + std::to_string(a.inputs.size()) + " brackets (sRGB response)");
+    first.image = std::move(merged->hdr);
+    first.info.colorSpaceApplied = "linear";
+    return first;
+}
+
+int runCrop(const CropArgs& a) {
+    const std::string cmd = "crop";
+    const Layout to = layoutOption(a.to, "--to");
+    const Filter filter = filterOption(a.filter, "--filter");
+    Mat3 rotation(1.0);
+    if (!a.rotate.empty()) {
+        auto r = parseTriple(a.rotate);
+        if (!r) throw UsageError("--rotate: expected yaw,pitch,roll in degrees, got '" + a.rotate + "'");
+        rotation = rotationFromYawPitchRoll(r->x, r->y, r->z);
+    }
+    std::optional<glm::ivec2> size;
+    if (!a.size.empty()) {
+        size = parseSize(a.size, to);
+        if (!size) throw UsageError("--size: expected N or WxH with 1 ≤ N ≤ 65536, got '" + a.size + "'");
+        if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError("--size: " + s.message());
+    }
+    // Camera options: at most one way to give the focal length.
+    const int focalWays = (a.hfovDeg > 0) + (a.focalPx > 0) + (a.focalMm > 0) + (a.distance > 0);
+    if (focalWays > 1)
+        throw UsageError("give the camera one way only: --hfov, --focal-px, --focal-mm with --sensor-mm, or --distance with --ball-diameter");
+    if ((a.focalMm > 0) != (a.sensorMm > 0)) throw UsageError("--focal-mm and --sensor-mm go together (sensor width in mm)");
+    if ((a.distance > 0) != (a.ballDiameter > 0)) throw UsageError("--distance and --ball-diameter go together (same unit)");
+    if (a.distance > 0 && a.ballDiameter >= 2 * a.distance)
+        throw UsageError("--ball-diameter must be less than twice --distance (the distance is to the ball's centre)");
+    if (a.orthographic && focalWays) throw UsageError("--orthographic ignores the camera: drop --hfov/--focal-*/--distance");
+    if (!a.circle.empty() && !a.ellipse.empty()) throw UsageError("give --circle or --ellipse, not both");
+    if (a.fit != "circle" && a.fit != "ellipse") throw UsageError("--fit: expected circle or ellipse, got '" + a.fit + "'");
+    if (a.inputs.size() > 1 && !a.times.empty()) parseList(a.times, "--times", a.inputs.size());
+
+    const auto t0 = std::chrono::steady_clock::now();
+    LoadedImage loaded = loadPhotos(a, cmd);
+    const Image& photo = loaded.image;
+    const int W = photo.width, H = photo.height;
+
+    // ---- the ball's outline
+    BallDetection det;
+    bool detected = false;
+    if (!a.circle.empty()) {
+        const auto v = parseList(a.circle, "--circle", 3);
+        if (!(v[2] > 0)) throw UsageError("--circle: the radius must be positive");
+        det.outline = BallOutline::circle(Vec2(v[0], v[1]), v[2]);
+        det.confidence = 1;
+    } else if (!a.ellipse.empty()) {
+        const auto v = parseList(a.ellipse, "--ellipse", 5);
+        if (!(v[2] > 0) || !(v[3] > 0)) throw UsageError("--ellipse cx,cy,a,b,angle: the semi-axes must be positive");
+        det.outline = BallOutline{Vec2(v[0], v[1]), std::max(v[2], v[3]), std::min(v[2], v[3]),
+                                  (v[2] >= v[3] ? v[4] : v[4] + 90) * kDeg};
+        det.confidence = 1;
+    } else {
+        DetectOptions dopt;
+        dopt.ellipse = a.fit == "ellipse";
+        dopt.reporter = makeReporter(cmd);
+        auto r = detectBall(photo, dopt);
+        if (!r) throw RuntimeError(r.message() + " (" + a.inputs[0] + ")");
+        det = std::move(*r);
+        detected = true;
+    }
+    const auto tDetect = std::chrono::steady_clock::now();
+    if (!a.debugOverlay.empty()) {
+        for (const auto& in : a.inputs)
+            if (sameFile(in, a.debugOverlay)) throw UsageError("--debug-overlay would overwrite the input " + in);
+        if (Status s = writeImage(a.debugOverlay, detectionOverlay(photo, det)); !s) throw RuntimeError(s.message());
+        note(cmd, "debug overlay → " + a.debugOverlay);
+    }
+    const BallOutline& o = det.outline;
+    if (detected && det.confidence < a.minConfidence) {
+        std::string why;
+        for (const auto& d : det.doubts) why += (why.empty() ? "" : "; ") + d;
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "not sure where the ball is (confidence %.2f < %.2f; best guess centre %.1f,%.1f radius %.1f)",
+                      det.confidence, a.minConfidence, o.center.x, o.center.y, o.meanRadius());
+        throw RuntimeError(std::string(buf) + (why.empty() ? "" : ": " + why) + " (" + a.inputs[0] +
+                           "); give --circle cx,cy,r, or look at --debug-overlay");
+    }
+
+    // ---- the camera
+    PinholeCamera cam;
+    cam.principalPoint = Vec2(0.5 * W, 0.5 * H);
+    if (!a.principalPoint.empty()) {
+        const auto v = parseList(a.principalPoint, "--principal-point", 2);
+        cam.principalPoint = Vec2(v[0], v[1]);
+    }
+    std::string focalSource;
+    if (a.hfovDeg > 0) {
+        if (a.hfovDeg >= 179) throw UsageError("--hfov must be below 179 degrees");
+        cam.focalPx = 0.5 * W / std::tan(0.5 * a.hfovDeg * kDeg);
+        focalSource = "--hfov";
+    } else if (a.focalPx > 0) {
+        cam.focalPx = a.focalPx;
+        focalSource = "--focal-px";
+    } else if (a.focalMm > 0) {
+        cam.focalPx = a.focalMm / a.sensorMm * W;
+        focalSource = "--focal-mm/--sensor-mm";
+    } else if (a.distance > 0) {
+        // sin β = (B/2)/D, and on the axis tan β = R/f.
+        const double beta = std::asin(0.5 * a.ballDiameter / a.distance);
+        cam.focalPx = o.meanRadius() / std::tan(beta);
+        focalSource = "--distance/--ball-diameter";
+    } else if (!a.orthographic && loaded.info.focalLength35mm && *loaded.info.focalLength35mm > 0) {
+        cam.focalPx = *loaded.info.focalLength35mm / kFullFrameDiagonalMm * std::hypot(double(W), double(H));
+        focalSource = "EXIF FocalLengthIn35mmFilm";
+    }
+    std::optional<MirrorBallPhoto> ball;
+    if (cam.focalPx > 0 && !a.orthographic) {
+        auto cone = coneFromOutline(o, cam);
+        if (!cone) throw UsageError("the outline and focal length give no cone (" + focalSource + ")");
+        ball = MirrorBallPhoto::perspective(W, H, cam, *cone);
+    } else {
+        if (!a.orthographic)
+            warn(cmd, "no focal length (--hfov, --focal-px, --focal-mm with --sensor-mm, --distance with --ball-diameter, or "
+                      "EXIF): using the orthographic model, whose directions are off by about ρ·β (β the ball's angular "
+                      "radius from the camera, ρ the normalised image radius): β at the rim, e.g. 2.9° for a 100 mm ball at "
+                      "1 m, 11.5° at 5 radii");
+        if (!o.isCircle()) warn(cmd, "an ellipse without a focal length: using its mean radius as a circle");
+        ball = MirrorBallPhoto::orthographic(W, H, o.center, o.meanRadius());
+    }
+
+    // ---- resample
+    const double R = o.meanRadius();
+    const int n = std::max(8, int(std::lround(2 * R)));
+    const glm::ivec2 outSize = size ? *size : matchingSize(Layout::Sphere, n, n, to);
+    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    if (!dstProj) throw UsageError("--size: " + dstProj.message());
+    ResampleOptions ro;
+    ro.filter = filter;
+    ro.sourceFromDest = glm::transpose(rotation);
+    ro.threads = globals().threads;
+    ro.addAlpha = true;
+    ro.reporter = makeReporter(cmd);
+    ResampleStats stats;
+    auto result = resample(photo, *ball, **dstProj, ro, &stats);
+    if (!result) throw RuntimeError(result.message());
+    const auto tResample = std::chrono::steady_clock::now();
+    writeOutput(a.output, *result, to, a.out, a.inputs, cmd);
+
+    const double beta = ball->blindConeHalfAngle();
+    const double detectS = std::chrono::duration<double>(tDetect - t0).count();
+    const double unwarpS = std::chrono::duration<double>(tResample - tDetect).count();
+    char line[512];
+    std::snprintf(line, sizeof line, "ball at (%.2f, %.2f) r %.2f px, confidence %.2f; %s; blind cone %.2f° (%zu texels) → %s %d×%d, %.2f s",
+                  o.center.x, o.center.y, R, det.confidence, ball->describe().c_str(), beta / kDeg, stats.emptyTexels,
+                  std::string(layoutName(to)).c_str(), outSize.x, outSize.y, detectS + unwarpS);
+    note(cmd, std::string(line) + " → " + a.output);
+
+    if (a.json) {
+        std::ostringstream j;
+        j << "{\"input\": " << jsonString(a.inputs[0]);
+        if (a.inputs.size() > 1) j << ", \"brackets\": " << a.inputs.size();
+        j << ", \"width\": " << W << ", \"height\": " << H;
+        j << ", \"center\": [" << num(o.center.x) << ", " << num(o.center.y) << "], \"radius\": " << num(R);
+        j << ", \"semi_axes\": [" << num(o.semiMajor) << ", " << num(o.semiMinor) << "], \"axis_angle_deg\": "
+          << num(o.angleRad / kDeg, 3);
+        j << ", \"confidence\": " << num(det.confidence, 3)
+          << ", \"outline_source\": " << jsonString(detected ? (a.fit == "ellipse" ? "detected ellipse" : "detected circle")
+                                                             : (a.circle.empty() ? "--ellipse" : "--circle"));
+        if (detected) {
+            j << ", \"detection\": {\"inlier_fraction\": " << num(det.inlierFraction, 3) << ", \"frame_coverage\": "
+              << num(det.frameCoverage, 3) << ", \"largest_gap_deg\": " << num(det.largestGapDeg, 1)
+              << ", \"residual_rms_px\": " << num(det.residualRmsPx, 3) << ", \"edge_points\": " << det.edges.size()
+              << ", \"doubts\": [";
+            for (size_t i = 0; i < det.doubts.size(); ++i) j << (i ? ", " : "") << jsonString(det.doubts[i]);
+            j << "]}";
+        }
+        j << ", \"camera\": {\"model\": " << jsonString(ball->model() == BallModel::Perspective ? "perspective" : "orthographic");
+        if (ball->model() == BallModel::Perspective) {
+            const Vec3 ax = ball->cone().axis;
+            j << ", \"focal_px\": " << num(cam.focalPx, 3) << ", \"focal_source\": " << jsonString(focalSource)
+              << ", \"principal_point\": [" << num(cam.principalPoint.x, 2) << ", " << num(cam.principalPoint.y, 2) << "]"
+              << ", \"hfov_deg\": " << num(2 * std::atan(0.5 * W / cam.focalPx) / kDeg, 3)
+              << ", \"ball_axis\": [" << num(ax.x, 6) << ", " << num(ax.y, 6) << ", " << num(ax.z, 6) << "]"
+              << ", \"off_axis_deg\": " << num(std::acos(std::clamp(-ax.z, -1.0, 1.0)) / kDeg, 3)
+              << ", \"ball_distance_radii\": " << num(ball->cone().distance(), 4);
+        }
+        j << "}";
+        j << ", \"blind_cone\": {\"half_angle_deg\": " << num(beta / kDeg, 4) << ", \"solid_angle_sr\": "
+          << num(2 * kPi * (1 - std::cos(beta)), 5) << ", \"texels\": " << stats.emptyTexels << "}";
+        // Sampling: a ball of R px carries about R·π/360 photo pixels per degree at its centre
+        // (dθ = 2 dρ/R there); a latlong wider than π·R only interpolates.
+        j << ", \"sampling\": {\"photo_px_per_deg_center\": " << num(R * kPi / 360, 3)
+          << ", \"useful_latlong_width\": " << int(std::lround(kPi * R))
+          << ", \"output_texels_per_deg\": " << num(layoutResolution(to, outSize.x, outSize.y) /
+                                                    (to == Layout::LatLong ? 180.0 : to == Layout::Sphere ? 720.0 / kPi : to == Layout::Angular ? 360.0 : 90.0), 3)
+          << "}";
+        j << ", \"output\": {\"path\": " << jsonString(a.output) << ", \"layout\": " << jsonString(std::string(layoutName(to)))
+          << ", \"width\": " << outSize.x << ", \"height\": " << outSize.y << ", \"filter\": "
+          << jsonString(std::string(filterName(filter))) << "}";
+        j << ", \"timing_s\": {\"load_detect\": " << num(detectS, 3) << ", \"unwarp\": " << num(unwarpS, 3) << "}}";
+        std::cout << j.str() << std::endl;
+    }
+    return kExitOk;
+}
+
+std::function<int()> setupCrop(CLI::App& app) {
+    auto a = std::make_shared<CropArgs>();
+    app.add_option("photos", a->inputs, "Photo of the mirror ball (JPEG/PNG/TIFF/EXR/HDR), or its 8-bit brackets (merged first)")
+        ->required();
+    app.add_option("-o,--output", a->output, "Output map (the format follows the extension)")->required();
+    app.add_option("--to", a->to, "Output layout: " + layoutNameList())->capture_default_str();
+    app.add_option("--size", a->size, "Output size: N or WxH (default: what the ball's pixel radius R supports, ≈ π·R wide for latlong)");
+    app.add_option("--filter", a->filter, "Filter: " + filterNameList())->capture_default_str();
+    app.add_option("--rotate", a->rotate, "Rotate the environment by yaw,pitch,roll degrees (to level it)");
+    app.add_option("--circle", a->circle, "The ball's outline cx,cy,r in pixels (origin top-left, pixel centres at +0.5): no detection");
+    app.add_option("--ellipse", a->ellipse, "The ball's outline cx,cy,a,b,angle (semi-axes px, major-axis angle in degrees, clockwise from +x)");
+    app.add_option("--fit", a->fit, "Detected outline: circle, or ellipse (off-axis ball through a wide lens)")->capture_default_str();
+    app.add_option("--min-confidence", a->minConfidence, "Refuse a detected ball below this confidence (0-1)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    app.add_option("--debug-overlay", a->debugOverlay, "Write the photo with the fitted outline (green) and edge points (yellow inliers, red outliers)");
+    app.add_option("--hfov", a->hfovDeg, "Horizontal field of view of the photo, degrees")->check(CLI::PositiveNumber);
+    app.add_option("--focal-px", a->focalPx, "Focal length in pixels")->check(CLI::PositiveNumber);
+    app.add_option("--focal-mm", a->focalMm, "Focal length in mm (with --sensor-mm)")->check(CLI::PositiveNumber);
+    app.add_option("--sensor-mm", a->sensorMm, "Sensor width in mm (with --focal-mm)")->check(CLI::PositiveNumber);
+    app.add_option("--distance", a->distance, "Distance from the lens to the ball's centre (with --ball-diameter, same unit)")->check(CLI::PositiveNumber);
+    app.add_option("--ball-diameter", a->ballDiameter, "The ball's diameter (with --distance)")->check(CLI::PositiveNumber);
+    app.add_option("--principal-point", a->principalPoint, "Principal point x,y in pixels (default: the image centre)");
+    app.add_flag("--orthographic", a->orthographic, "Use the orthographic (sphere-map) model even when the focal length is known");
+    app.add_flag("--json", a->json, "Print the fitted ball, camera, blind cone and sampling figures as one JSON object on stdout");
+    app.add_option("--times", a->times, "Exposure times t1,t2,... in seconds for brackets (default: EXIF)");
+    app.add_flag("--align", a->align, "Align shifted brackets (OpenCV median-threshold bitmaps) before merging");
+    addInputOptions(app, a->in);
+    addOutputOptions(app, a->out);
+    app.footer(R"(The output is in the camera's frame: +x its right, +y its up, +z out of the lens (an on-axis ball's centre
+reflects +z). Alpha is 0 where the ball did not see (the blind cone behind it).
+Examples:
+  sphmap crop ball.jpg -o probe.exr --hfov 40                     (latlong, size from the ball's radius)
+  sphmap crop ball.jpg -o probe.exr --to cube --focal-mm 50 --sensor-mm 36 --json
+  sphmap crop ball.jpg -o probe.exr --circle 1210,980,620 --debug-overlay check.png
+  sphmap crop b1.jpg b2.jpg b3.jpg -o probe.exr --times 0.01,0.04,0.16 --hfov 30   (brackets: merge, then crop))");
+    return [a] { return runCrop(*a); };
+}
+
+const bool registered = registerCommand({"crop", "Mirror-ball photo → environment map (finds the ball, exact camera model)", 10, setupCrop});
+
+} // namespace
+} // namespace sphmap::cli
