@@ -6,6 +6,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -107,6 +108,7 @@ struct Options {
     std::string filter = "mipmap";
     bool background = false;
     bool quiet = false;
+    int benchFrames = 0;
 };
 
 struct App {
@@ -272,6 +274,8 @@ int run(int argc, char** argv)
         ->capture_default_str();
     cli.add_flag("--background", o.background, "Draw the environment behind the mesh");
     cli.add_flag("-q,--quiet", o.quiet, "No notes (errors and warnings still print)");
+    cli.add_option("--bench-frames", o.benchFrames, "With --screenshot: also time N more frames and print ms per frame")
+        ->check(CLI::Range(0, 100000));
     try {
         cli.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -392,13 +396,23 @@ int run(int argc, char** argv)
     if (headless) {
         if (sphmap::Status st = app.renderer->render(s, app.width, app.height); !st) throw RuntimeError(st.message());
         writeScreenshot(*app.renderer, o.screenshot);
+        if (o.benchFrames > 0) {
+            app.renderer->finish();
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int i = 0; i < o.benchFrames; ++i)
+                if (sphmap::Status st = app.renderer->render(s, app.width, app.height); !st) throw RuntimeError(st.message());
+            app.renderer->finish();
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            std::printf("sphmap-view: %d frames %dx%d, %zu triangles: %.2f ms per frame (%s)\n", o.benchFrames, app.width,
+                        app.height, mesh->indices.size() / 3, ms / o.benchFrames, (*ctx)->rendererString().c_str());
+        }
         if (!o.quiet)
             std::cout << "sphmap-view: wrote " << o.screenshot << " (" << app.width << "x" << app.height << ", "
                       << mesh->name << ", " << app.describe() << ")\n";
         return 0;
     }
 
-    if (!o.quiet) std::cout << kKeys << "\n";
+    if (!o.quiet) std::cout << kKeys << std::endl;
     GLFWwindow* w = (*ctx)->window();
     glfwSetWindowUserPointer(w, &app);
     glfwSetKeyCallback(w, onKey);

@@ -224,6 +224,8 @@ void Renderer::setMesh(const Mesh& mesh)
     indexCount_ = int(mesh.indices.size());
 }
 
+void Renderer::finish() const { glFinish(); }
+
 int Renderer::maxTextureSize() const
 {
     int size = 0;

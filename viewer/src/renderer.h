@@ -43,6 +43,8 @@ public:
     sphmap::Image readPixels() const;
     /// Copies the last frame to the window's framebuffer.
     void present(int framebufferWidth, int framebufferHeight) const;
+    /// Waits until the GL has finished every command (for timing).
+    void finish() const;
     /// GL_MAX_TEXTURE_SIZE.
     int maxTextureSize() const;
     /// How many texture uploads happened so far (tests check that unused levels are not sent).
