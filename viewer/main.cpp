@@ -5,6 +5,7 @@
 #include <GLFW/glfw3.h>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -109,6 +110,7 @@ struct Options {
     bool background = false;
     bool quiet = false;
     int benchFrames = 0;
+    std::string keys;
 };
 
 struct App {
@@ -164,10 +166,8 @@ void writeScreenshot(const Renderer& renderer, const std::string& path)
 
 App* appOf(GLFWwindow* w) { return static_cast<App*>(glfwGetWindowUserPointer(w)); }
 
-void onKey(GLFWwindow* w, int key, int, int action, int)
+void handleKey(GLFWwindow* w, App& app, int key)
 {
-    if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
-    App& app = *appOf(w);
     Scene& s = app.scene;
     switch (key) {
     case GLFW_KEY_1: s.blend = BlendMode::Blend; break;
@@ -205,6 +205,36 @@ void onKey(GLFWwindow* w, int key, int, int action, int)
     }
     app.dirty = true;
     glfwSetWindowTitle(w, ("sphmap-view: " + app.describe()).c_str());
+}
+
+void onKey(GLFWwindow* w, int key, int, int action, int)
+{
+    if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+    // No exception may cross GLFW's C code: a failure (an unreadable glossy level, a screenshot
+    // that cannot be written) is reported and the viewer goes on.
+    try {
+        handleKey(w, *appOf(w), key);
+    } catch (const std::exception& e) {
+        std::cerr << "sphmap-view: error: " << e.what() << std::endl;
+    }
+}
+
+/// The GLFW key of a character of --keys (0 if none).
+int keyOfChar(char c)
+{
+    if (c >= '1' && c <= '5') return GLFW_KEY_1 + (c - '1');
+    switch (std::toupper(static_cast<unsigned char>(c))) {
+    case 'L': return GLFW_KEY_L;
+    case 'E': return GLFW_KEY_E;
+    case 'O': return GLFW_KEY_O;
+    case 'B': return GLFW_KEY_B;
+    case 'P': return GLFW_KEY_P;
+    case 'R': return GLFW_KEY_R;
+    case 'Q': return GLFW_KEY_Q;
+    case '[': return GLFW_KEY_LEFT_BRACKET;
+    case ']': return GLFW_KEY_RIGHT_BRACKET;
+    default: return 0;
+    }
 }
 
 void onMouseButton(GLFWwindow* w, int button, int action, int)
@@ -274,6 +304,8 @@ int run(int argc, char** argv)
         ->capture_default_str();
     cli.add_flag("--background", o.background, "Draw the environment behind the mesh");
     cli.add_flag("-q,--quiet", o.quiet, "No notes (errors and warnings still print)");
+    cli.add_option("--keys", o.keys, "Interactive window: press these keys, one per frame (e.g. 2L5P), then quit "
+                   "(demos, tests)");
     cli.add_option("--bench-frames", o.benchFrames, "With --screenshot: also time N more frames and print ms per frame")
         ->check(CLI::Range(0, 100000));
     try {
@@ -384,6 +416,8 @@ int run(int argc, char** argv)
     app.initialScene = s;
 
     // ---- GL
+    for (char ch : o.keys)
+        if (!keyOfChar(ch)) throw UsageError(std::string("--keys: '") + ch + "' is not a key (1-5 L E O B [ ] P R Q)");
     const bool headless = !o.screenshot.empty();
     auto ctx = GlContext::create(!headless, app.width, app.height, "sphmap-view");
     if (!ctx) throw RuntimeError(ctx.message());
@@ -420,6 +454,8 @@ int run(int argc, char** argv)
     glfwSetCursorPosCallback(w, onCursor);
     glfwSetScrollCallback(w, onScroll);
     glfwSetWindowTitle(w, ("sphmap-view: " + app.describe()).c_str());
+    size_t nextKey = 0;
+    const bool scripted = !o.keys.empty();
     while (!glfwWindowShouldClose(w)) {
         int fw = 0, fh = 0;
         glfwGetFramebufferSize(w, &fw, &fh);
@@ -429,7 +465,16 @@ int run(int argc, char** argv)
             glfwSwapBuffers(w);
         }
         app.dirty = false;
-        glfwWaitEvents();
+        if (scripted) {
+            glfwPollEvents();
+            if (nextKey < o.keys.size()) {
+                handleKey(w, app, keyOfChar(o.keys[nextKey++]));
+            } else {
+                glfwSetWindowShouldClose(w, GLFW_TRUE);
+            }
+        } else {
+            glfwWaitEvents();
+        }
     }
     return 0;
 }

@@ -199,6 +199,26 @@ TEST(ViewerCli, GlossyChainFromAPatternChangesWithRoughness)
     EXPECT_GT(diff, 0.005);
 }
 
+TEST(ViewerCli, InteractiveWindowTakesKeysAndScreenshots)
+{
+    // The interactive path (visible window on the Xvfb screen, blit to it, key handling): press
+    // blend keys, switch shader set, space, camera and background, take a screenshot with P
+    // (written to the working folder), and quit.
+    const fs::path dir = fs::path(tmp()) / "interactive";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const ViewRun r = runView("'" + sampleMap() + "' --mesh cube --size 200x150 --keys 1L3EB5ROP -q",
+                              "cd '" + dir.string() + "' &&");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("wrote sphmap-view-1.png"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("shader lecture, blend replace, space eye, camera ortho"), std::string::npos) << r.output;
+    auto img = sphmap::readImage((dir / "sphmap-view-1.png").string());
+    ASSERT_TRUE(img) << img.message();
+    EXPECT_EQ(img->image.width, 200);
+    const ViewRun bad = runView("'" + sampleMap() + "' --keys 1x");
+    EXPECT_EQ(bad.code, 2) << bad.output;
+}
+
 TEST(ViewerCli, HelpListsTheKeys)
 {
     const ViewRun r = runView("--help");
