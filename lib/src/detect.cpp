@@ -17,6 +17,8 @@ namespace sphmap {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// Candidates scoring at least this share of the best one count as fitting nearly as well.
+constexpr double kNearlyAsGood = 0.85;
 
 // Tonemapped luminance: sqrt(L / (1 + L)), monotone and bounded so that HDR highlights do not
 // swamp the edge search and 8-bit photos keep roughly their encoded contrast.
@@ -83,7 +85,8 @@ struct RayProfile {
     std::vector<Peak> peaks;  // strongest first
 };
 
-RayProfile rayPeaks(const Gray& g, const Vec2& c, const Vec2& u, double r0, double r1, double sigma, double step) {
+RayProfile rayPeaks(const Gray& g, const Vec2& c, const Vec2& u, double r0, double r1, double sigma, double step,
+                    size_t maxPeaks = 4) {
     RayProfile out;
     r0 = std::max(r0, 2.0);
     const Vec2 t(-u.y, u.x);
@@ -142,7 +145,7 @@ RayProfile rayPeaks(const Gray& g, const Vec2& c, const Vec2& u, double r0, doub
         out.peaks.push_back({lo + (i + off) * step, b - 0.25 * (a - cc) * off});
     }
     std::sort(out.peaks.begin(), out.peaks.end(), [](const Peak& a, const Peak& b) { return a.strength > b.strength; });
-    if (out.peaks.size() > 4) out.peaks.resize(4);
+    if (out.peaks.size() > maxPeaks) out.peaks.resize(maxPeaks);
     return out;
 }
 
@@ -285,7 +288,7 @@ struct Fit {
 // Edge points along rays around `start` within ±window of its outline, then a robust fit;
 // repeated for each window. `tol` is the inlier distance for the score.
 Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>& windows, double sigma, double step,
-           double tol, double minScale, bool ellipse) {
+           double tol, double minScale, bool ellipse, bool outermost = false) {
     Fit fit;
     fit.rays = rays;
     BallOutline cur = start;
@@ -303,13 +306,15 @@ Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>
             if (!pr.valid) continue;
             ++valid;
             if (pr.peaks.empty()) continue;
-            // First pass: the strongest edge; later: the nearest of the strong ones.
+            // First pass: the strongest edge; later: the nearest of the strong ones, or with
+            // `outermost`, the outermost of them (a chrome ball's rim is often a thin dark ring
+            // whose outer edge is the silhouette).
             const Peak* best = &pr.peaks[0];
             if (pass > 0) {
                 double bestD = 1e300;
                 for (const auto& p : pr.peaks) {
-                    if (p.strength < 0.3 * pr.peaks[0].strength) continue;
-                    const double dd = std::abs(p.r - rho);
+                    if (p.strength < (outermost ? 0.4 : 0.3) * pr.peaks[0].strength) continue;
+                    const double dd = outermost ? -p.r : std::abs(p.r - rho);
                     if (dd < bestD) { bestD = dd; best = &p; }
                 }
             }
@@ -367,6 +372,47 @@ BallOutline scaled(const BallOutline& o, double s) {
     r.semiMajor *= s;
     r.semiMinor *= s;
     return r;
+}
+
+// Support of concentric rings around a fitted circle: for radii in [0.6R, 1.25R], the share of
+// rays with a strong edge within ±0.5 % of R of that radius. Returns the best radius at least
+// `minSeparation`·R away from R and its support relative to the support at R.
+std::pair<double, double> concentricRival(const Gray& g, const BallOutline& o, int rays, double sigma, double step,
+                                          double minSeparation) {
+    const double R = o.meanRadius();
+    const double binW = 0.005 * R;
+    const double r0 = 0.6 * R, r1 = 1.25 * R;
+    const int bins = int((r1 - r0) / binW) + 1;
+    std::vector<int> count(size_t(bins), 0);
+    for (int i = 0; i < rays; ++i) {
+        const double phi = 2 * kPi * (i + 0.5) / rays;
+        const Vec2 u(std::cos(phi), std::sin(phi));
+        const RayProfile pr = rayPeaks(g, o.center, u, r0, r1, sigma, step, 8);
+        if (!pr.valid || pr.peaks.empty()) continue;
+        std::vector<char> hit(size_t(bins), 0);
+        for (const auto& p : pr.peaks) {
+            if (p.strength < 0.3 * pr.peaks[0].strength) continue;
+            const int b = int((p.r - r0) / binW);
+            for (int d = -1; d <= 1; ++d)
+                if (b + d >= 0 && b + d < bins) hit[size_t(b + d)] = 1;
+        }
+        for (int b = 0; b < bins; ++b) count[size_t(b)] += hit[size_t(b)];
+    }
+    const int b0 = std::clamp(int((R - r0) / binW), 0, bins - 1);
+    int here = 0;
+    for (int d = -1; d <= 1; ++d)
+        if (b0 + d >= 0 && b0 + d < bins) here = std::max(here, count[size_t(b0 + d)]);
+    double bestR = 0;
+    int best = 0;
+    for (int b = 0; b < bins; ++b) {
+        const double r = r0 + (b + 0.5) * binW;
+        if (std::abs(r - R) < minSeparation * R) continue;
+        if (count[size_t(b)] > best) {
+            best = count[size_t(b)];
+            bestR = r;
+        }
+    }
+    return {bestR, here > 0 ? double(best) / here : 0.0};
 }
 
 } // namespace
@@ -434,23 +480,35 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         return none;
     }
     std::sort(fits.begin(), fits.end(), [](const Fit& a, const Fit& b) { return a.score > b.score; });
-    const Fit& best = fits[0];
-    double runnerUp = 0;
+    // Everything inside the ball is ball: reflections make circles inside the silhouette (a
+    // round lamp, the rim's compressed rings), never outside it. So of the candidates that fit
+    // nearly as well as the best one, take the largest.
+    size_t pick = 0;
     for (size_t i = 1; i < fits.size(); ++i)
-        if (!similar(fits[i].outline, best.outline, 0.03)) {
-            runnerUp = fits[i].score;
-            break;
-        }
+        if (fits[i].score >= kNearlyAsGood * fits[0].score && fits[i].outline.meanRadius() > fits[pick].outline.meanRadius())
+            pick = i;
+    const Fit best = fits[pick];
+    // A rival is a circle that fits almost as well and is not inside the chosen one; a
+    // concentric one of another radius (a dome mirror's mount, a ring around the ball) is one
+    // too, inside or not.
+    double runnerUp = 0, concentric = 0;
+    for (size_t i = 0; i < fits.size(); ++i) {
+        if (i == pick || similar(fits[i].outline, best.outline, 0.03)) continue;
+        const double offset = glm::length(fits[i].outline.center - best.outline.center);
+        if (offset < 0.05 * best.outline.meanRadius()) concentric = std::max(concentric, fits[i].score);
+        if (offset + fits[i].outline.meanRadius() <= 1.03 * best.outline.meanRadius()) continue;
+        runnerUp = std::max(runnerUp, fits[i].score);
+    }
 
     // ---- full-resolution refinement, sub-pixel edge points
     const BallOutline start = scaled(best.outline, 1.0 / s);
     const double R = start.meanRadius();
     const double sigma = std::max(0.7, 0.6 / s);   // edge blur of the reduction, at full res
     const double step = std::clamp(sigma / 4, 0.1, 1.0);
-    const double tol = std::max(1.0, 0.002 * R);    // inlier distance for the confidence
+    const double tol = std::max(1.0, 0.004 * R);    // inlier distance for the confidence: 0.4 % of R
     const double w0 = 3.0 / s + 3 * sigma;
     Fit fine = refine(full, start, rays, {w0, 0.5 * w0 + 2 * sigma, 4 * sigma + 1, 3 * sigma + 1}, sigma, step, tol,
-                      0.05, options.ellipse);
+                      0.05, options.ellipse, true);
     options.reporter.step("detect", 1.0);
 
     BallDetection det;
@@ -460,6 +518,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         det.doubts.push_back("the full-resolution refinement found no edge around the coarse circle");
         return det;
     }
+    for (const auto& f : fits) det.candidates.emplace_back(scaled(f.outline, 1.0 / s), f.score);
     det.outline = fine.outline;
     det.edges = std::move(fine.edges);
     det.inlierFraction = fine.valid ? double(fine.inliers) / fine.valid : 0;
@@ -485,9 +544,25 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         conf *= 0.6;
         det.doubts.push_back("most of the outline lies outside the frame");
     }
-    if (runnerUp > 0.85 * best.score && best.score > 0) {
+    if (runnerUp > kNearlyAsGood * best.score && best.score > 0) {
         conf *= 0.6;
         std::snprintf(buf, sizeof buf, "another circle fits almost as well (score %.2f vs %.2f)", runnerUp, best.score);
+        det.doubts.push_back(buf);
+    }
+    // Concentric edges of another radius, nearly as widespread as the chosen one: a dome mirror
+    // inside its mount, a ring around the ball. (A ball's own rim compresses everything behind
+    // it into the last 3.4 % of R, hence the 4 % separation.)
+    const auto [ringR, ringSupport] = concentricRival(full, det.outline, 360, sigma, std::max(step, 0.5), 0.04);
+    if (ringSupport > 0.6) {
+        conf *= 0.5;
+        std::snprintf(buf, sizeof buf, "concentric edges at radius %.0f px are %.0f %% as widespread as at %.0f px (a dome or a mount ring?)",
+                      ringR, 100 * ringSupport, det.outline.meanRadius());
+        det.doubts.push_back(buf);
+    }
+    if (concentric > kNearlyAsGood * best.score && best.score > 0) {
+        conf *= 0.6;
+        std::snprintf(buf, sizeof buf, "a concentric circle of another radius fits almost as well (score %.2f vs %.2f)",
+                      concentric, best.score);
         det.doubts.push_back(buf);
     }
     det.confidence = std::clamp(conf, 0.0, 1.0);

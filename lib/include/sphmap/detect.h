@@ -44,6 +44,8 @@ struct BallDetection {
     double runnerUpScore = 0;    ///< score of the best clearly different candidate (0..1)
     double score = 0;            ///< score of the chosen candidate (0..1)
     std::vector<EdgePoint> edges;
+    /// The refined coarse candidates (full-resolution pixels) and their scores, best first.
+    std::vector<std::pair<BallOutline, double>> candidates;
     /// Plain-language reasons for a lowered confidence ("the edge was found on 31 % of rays").
     std::vector<std::string> doubts;
 };

@@ -1,0 +1,94 @@
+// Ball detection on the 15 real photos of ../shared/data/photos against the ball box their
+// author measured by hand (ball_positions.json). Prints the table the issue asks for.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sphmap/detect.h"
+#include "sphmap/io.h"
+
+namespace {
+
+struct Measured {
+    std::string file;
+    double cx = 0, cy = 0, dx = 0, dy = 0;
+};
+
+// The file is a flat list of objects; a small regex reader is enough for its four fields.
+std::vector<Measured> readMeasured(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string text = ss.str();
+    std::vector<Measured> out;
+    const std::regex file("\"file\":\\s*\"([^\"]+)\"");
+    const std::regex centre("\"ball_center_px\":\\s*\\[\\s*([-0-9.eE]+),\\s*([-0-9.eE]+)\\s*\\]");
+    const std::regex diam("\"ball_diameter_px\":\\s*\\[\\s*([-0-9.eE]+),\\s*([-0-9.eE]+)\\s*\\]");
+    size_t pos = 0;
+    std::smatch m;
+    while (true) {
+        std::string rest = text.substr(pos);
+        if (!std::regex_search(rest, m, file)) break;
+        Measured e;
+        e.file = m[1];
+        const size_t start = pos + size_t(m.position(0)) + size_t(m.length(0));
+        std::string after = text.substr(start);
+        std::smatch mc, md;
+        if (!std::regex_search(after, mc, centre) || !std::regex_search(after, md, diam)) break;
+        e.cx = std::stod(mc[1]);
+        e.cy = std::stod(mc[2]);
+        e.dx = std::stod(md[1]);
+        e.dy = std::stod(md[2]);
+        out.push_back(e);
+        pos = start;
+    }
+    return out;
+}
+
+TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
+    const std::string dir = std::string(SPHMAP_SHARED_DATA) + "/photos/";
+    const auto measured = readMeasured(dir + "ball_positions.json");
+    ASSERT_EQ(measured.size(), 15u) << "ball_positions.json: expected 15 photos";
+    int agree = 0, unsureWrong = 0, confidentWrong = 0;
+    std::printf("\n%-20s %20s %8s | %20s %8s | %7s %6s %5s %s\n", "photo", "measured centre", "diam", "found centre",
+                "diam", "err %D", "conf", "ok", "doubts");
+    for (const auto& e : measured) {
+        auto loaded = sphmap::readImage(dir + e.file);
+        ASSERT_TRUE(loaded.ok()) << loaded.message();
+        const auto det = sphmap::detectBall(loaded->image);
+        ASSERT_TRUE(det.ok()) << det.message();
+        const double D = 0.5 * (e.dx + e.dy);
+        const double foundD = 2 * det->outline.meanRadius();
+        const double errCentre = std::hypot(det->outline.center.x - e.cx, det->outline.center.y - e.cy);
+        const double err = std::max(errCentre, std::abs(foundD - D)) / D;
+        // The issue's criterion: centre and diameter within 0.5 % of the measured diameter.
+        const bool ok = err <= 0.005;
+        const bool unsure = det->confidence < 0.5;
+        agree += ok;
+        if (!ok && unsure) ++unsureWrong;
+        if (!ok && !unsure) ++confidentWrong;
+        std::string doubts;
+        for (const auto& d : det->doubts) doubts += (doubts.empty() ? "" : "; ") + d;
+        std::printf("%-20s (%8.1f, %8.1f) %8.1f | (%8.1f, %8.1f) %8.1f | %7.2f %6.2f %5s %s\n", e.file.c_str(), e.cx,
+                    e.cy, D, det->outline.center.x, det->outline.center.y, foundD, 100 * err, det->confidence,
+                    ok ? "yes" : (unsure ? "unsure" : "NO"), doubts.c_str());
+    }
+    std::printf("agree: %d of %zu, wrong but unsure: %d, wrong and confident: %d\n", agree, measured.size(), unsureWrong,
+                confidentWrong);
+    // The issue's target is at least 13 of 15 agreeing and no confident wrong answer; it is NOT
+    // met yet (docs/crop.md). Measured: 8 agree; mouth, postbank, store_hardware and
+    // store_yodobashi are flagged unsure; store and security_camera (dome mirrors whose mount
+    // has a second concentric edge 5 % outside the mirror's) and ladle (a ladle's bowl, not a
+    // ball) come back wrong with confidence ≥ 0.5. These bounds hold the measured state so
+    // that a regression shows; raise them as detection improves.
+    EXPECT_GE(agree, 8);
+    EXPECT_LE(confidentWrong, 3);
+}
+
+} // namespace
