@@ -62,15 +62,42 @@ AnalyticEnvironment AnalyticEnvironment::random(uint32_t seed, int count, double
 
 Image renderAnalytic(const AnalyticEnvironment& env, const Projection& proj, int samplesPerAxis, double kappa, int threads) {
     const int W = proj.width(), H = proj.height(), n = std::max(1, samplesPerAxis);
+    // Sub-samples per axis: at least n, and enough that neighbouring samples are no further apart
+    // than half the width of the narrowest lobe that reaches the texel (texels stretched along one axis, like the sphere map's
+    // rim, get more samples along it).
+    double maxSharp = kappa;
+    for (const auto& g : env.lobes) maxSharp = std::max(maxSharp, g.sharpness);
+    const double globalStep = maxSharp > 0 ? 0.5 / std::sqrt(maxSharp) : 1.0;
     Image img(W, H, 3, 0.0f);
     parallelFor(H, 4, threads, [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y)
             for (int x = 0; x < W; ++x) {
+                Vec2 e = texelAngularExtent(proj, x, y, 1);
+                // The step that matters here: from the sharpest lobe that reaches this texel (a
+                // lobe is negligible, e^{−32}, beyond 8/sqrt(λ) from its axis).
+                const Vec3 dc = proj.pixelToDirExtended({x + 0.5, y + 0.5});
+                double localSharp = kappa;
+                for (const auto& g : env.lobes) {
+                    const double a = std::atan2(glm::length(glm::cross(dc, g.axis)), glm::dot(dc, g.axis));
+                    if (a < 8.0 / std::sqrt(g.sharpness) + 2.0 * std::max(e.x, e.y)) localSharp = std::max(localSharp, g.sharpness);
+                }
+                double step = localSharp > 0 ? 0.5 / std::sqrt(localSharp) : 1.0;
+                if (e.x > step || e.y > step || !proj.texelValid(x, y)) {
+                    // Stretched texels (a disc's rim, where θ grows like sqrt(1 − ρ)) get a finer
+                    // lattice, at the global step: the integrand varies fastest at their outer edge.
+                    e = 3.0 * texelAngularExtent(proj, x, y, 4);
+                    step = std::min(step, globalStep);
+                }
+                // Composite 2-point Gauss–Legendre per axis (exact for cubics in each cell):
+                // m cells, nodes at (k + 1/2 ± 1/(2√3)) / m, equal weights.
+                const int mx = std::clamp(int(std::ceil(std::max(double(n), e.x / step) / 2)), 1, 128);
+                const int my = std::clamp(int(std::ceil(std::max(double(n), e.y / step) / 2)), 1, 128);
+                const auto node = [](int i, int m) { return ((i / 2) + 0.5 + ((i & 1) ? 0.28867513459481287 : -0.28867513459481287)) / m; };
                 glm::dvec3 acc(0.0);
                 double wsum = 0;
-                for (int j = 0; j < n; ++j)
-                    for (int i = 0; i < n; ++i) {
-                        const Vec2 q(x + (i + 0.5) / n, y + (j + 0.5) / n);
+                for (int j = 0; j < 2 * my; ++j)
+                    for (int i = 0; i < 2 * mx; ++i) {
+                        const Vec2 q(x + node(i, mx), y + node(j, my));
                         const auto d = proj.pixelToDir(q);
                         if (!d) continue;
                         const double w = proj.solidAngleDensity(q);

@@ -48,9 +48,24 @@ glm::ivec2 Projection::resolveTexel(int x, int y, const Chart& chart) const {
     // the texel that direction falls in.
     const Vec3 dir = pixelToDirExtendedInChart(*this, Vec2(x + 0.5, y + 0.5), chart);
     if (auto p = dirToPixel(dir)) {
-        int xi = std::clamp(int(std::floor(p->x)), 0, width_ - 1);
-        int yi = std::clamp(int(std::floor(p->y)), 0, height_ - 1);
+        const int xi = std::clamp(int(std::floor(p->x)), 0, width_ - 1);
+        const int yi = std::clamp(int(std::floor(p->y)), 0, height_ - 1);
         if (texelValid(xi, yi)) return {xi, yi};
+        // At a disc's rim the texel under p may have its centre just outside the disc: take the
+        // valid neighbour whose centre is nearest p.
+        double best = 1e300;
+        glm::ivec2 found(-1, -1);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int u = xi + dx, v = yi + dy;
+                if (!texelValid(u, v)) continue;
+                const double d2 = (u + 0.5 - p->x) * (u + 0.5 - p->x) + (v + 0.5 - p->y) * (v + 0.5 - p->y);
+                if (d2 < best) {
+                    best = d2;
+                    found = {u, v};
+                }
+            }
+        if (found.x >= 0) return found;
     }
     return {std::clamp(x, chart.x0, chart.x1 - 1), std::clamp(y, chart.y0, chart.y1 - 1)};
 }
@@ -173,7 +188,23 @@ glm::ivec2 matchingSize(Layout from, int width, int height, Layout to) {
     return layoutSizeFor(to, std::max(m, 1));
 }
 
+Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid) {
+    grid = std::max(1, grid);
+    const auto angle = [](const Vec3& a, const Vec3& b) { return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)); };
+    const auto at = [&](int i, int j) { return proj.pixelToDirExtended(Vec2(x + double(i) / grid, y + double(j) / grid)); };
+    double ex = 0, ey = 0;
+    for (int j = 0; j <= grid; ++j)
+        for (int i = 0; i <= grid; ++i) {
+            const Vec3 here = at(i, j);
+            if (i < grid) ex = std::max(ex, angle(here, at(i + 1, j)));
+            if (j < grid) ey = std::max(ey, angle(here, at(i, j + 1)));
+        }
+    return Vec2(ex * grid, ey * grid);
+}
+
 Vec3 safeNormalize(const Vec3& v) {
+    const double l2 = v.x * v.x + v.y * v.y + v.z * v.z;
+    if (l2 > 1e-280 && l2 < 1e280) return v * (1.0 / std::sqrt(l2));  // no overflow, no underflow: the common case
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return Vec3(0, 0, 1);
     const double s = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
     if (s == 0 || !std::isfinite(s)) return Vec3(0, 0, 1);

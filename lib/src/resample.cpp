@@ -155,7 +155,7 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
     const Mat3 R = options.sourceFromDest;
     const bool identity = R == Mat3(1.0);
     const Filter filter = options.filter;
-    const int maxSub = std::clamp(options.maxAreaSamples, 1, 64);
+    const int maxSub = std::clamp(options.maxAreaSamples, 1, 256);
 
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
@@ -183,33 +183,40 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
                     continue;
                 }
                 // Area: integrate the source over the destination texel's footprint with the
-                // destination's solid-angle weights; sub-samples per axis = the ratio of
-                // footprint sizes (1 where the destination is finer than the source).
-                const double dstDensity = dstProj.solidAngleDensity(centre);
-                int n = 1;
-                if (const auto d = dstProj.pixelToDir(centre)) {
-                    if (const auto p = srcProj.dirToPixel(toSource(*d))) {
-                        const double srcDensity = srcProj.solidAngleDensity(*p);
-                        const double ratio = srcDensity > 0 ? std::sqrt(dstDensity / srcDensity) : double(maxSub);
-                        n = std::clamp(int(std::ceil(ratio - 1e-6)), 1, maxSub);
-                    }
-                } else if (dstDensity <= 0 && !dstProj.texelValid(x, y)) {
+                // destination's solid-angle weights. Sub-samples per destination axis = the
+                // footprint's extent along that axis in source texels (1 where the destination is
+                // finer than the source; more along the long side of stretched texels such as the
+                // sphere map's rim).
+                int nx = 1, ny = 1;
+                const Vec3 dc = dstProj.pixelToDirExtended(centre);
+                if (const auto p = srcProj.dirToPixel(toSource(dc))) {
+                    const double srcDensity = srcProj.solidAngleDensity(*p);
+                    const double srcTexel = srcDensity > 0 ? std::sqrt(srcDensity) : 0.0;  // rad per source texel
+                    Vec2 e = texelAngularExtent(dstProj, x, y, 1);
+                    // Stretched or cut by the map's edge: look inside the texel too.
+                    if (e.x > 2 * srcTexel || e.y > 2 * srcTexel || !dstProj.texelValid(x, y))
+                        e = texelAngularExtent(dstProj, x, y, 4);
+                    nx = srcTexel > 0 ? std::clamp(int(std::ceil(e.x / srcTexel - 1e-6)), 1, maxSub) : maxSub;
+                    ny = srcTexel > 0 ? std::clamp(int(std::ceil(e.y / srcTexel - 1e-6)), 1, maxSub) : maxSub;
+                }
+                if (!dstProj.texelValid(x, y)) {
                     // A texel whose centre is off the map may still overlap it (the disc's rim).
-                    n = 4;
+                    nx = std::max(nx, 4);
+                    ny = std::max(ny, 4);
                 }
                 double acc[kMaxChannels] = {0, 0, 0, 0};
                 double wSum = 0, wCovered = 0;
-                for (int j = 0; j < n; ++j) {
-                    for (int i = 0; i < n; ++i) {
-                        const Vec2 q(x + (i + 0.5) / n, y + (j + 0.5) / n);
+                for (int j = 0; j < ny; ++j) {
+                    for (int i = 0; i < nx; ++i) {
+                        const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
                         const auto d = dstProj.pixelToDir(q);
                         if (!d) continue;
-                        const double w = n == 1 ? 1.0 : dstProj.solidAngleDensity(q);
+                        const double w = nx * ny == 1 ? 1.0 : dstProj.solidAngleDensity(q);
                         if (w <= 0) continue;
                         wSum += w;
                         const auto p = srcProj.dirToPixel(toSource(*d));
                         if (!p) continue;
-                        sampleBilinear(src, srcProj, *p, v);
+                        clamped += sampleBicubic(src, srcProj, *p, v);
                         for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
                         wCovered += w;
                     }

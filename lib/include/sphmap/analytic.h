@@ -33,8 +33,10 @@ struct AnalyticEnvironment {
                                       double maxSharp = 2000);
 };
 
-/// Renders an environment into a map, each texel the average over its area (samplesPerAxis² 
-/// stratified samples weighted by solid angle). kappa > 0 renders the vMF-blurred version.
+/// Renders an environment into a map, each texel the average over its area: composite 2-point
+/// Gauss–Legendre over the texel with at least samplesPerAxis nodes per axis, more where the texel
+/// spans more than half the narrowest lobe's width, weighted by solid angle. kappa > 0 renders
+/// the vMF-blurred version.
 Image renderAnalytic(const AnalyticEnvironment& env, const Projection& proj, int samplesPerAxis = 4,
                      double kappa = 0.0, int threads = 0);
 

@@ -95,6 +95,11 @@ Result<std::unique_ptr<Projection>> makeProjection(Layout layout, int width, int
 /// width × height (texels per radian at the source's best-sampled place).
 glm::ivec2 matchingSize(Layout from, int width, int height, Layout to);
 
+/// The angular extent (radians) of texel (x, y) along the image's x and y axes: the largest
+/// angle between neighbouring points of a (grid+1)² lattice over the texel, times grid. With
+/// grid > 1 it sees texels whose stretch varies inside them (a disc's outermost ring).
+Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid = 1);
+
 /// Normalises with scaling (safe for lengths from 1e-300 to 1e300); returns +z for the zero
 /// vector and for non-finite input.
 Vec3 safeNormalize(const Vec3& v);

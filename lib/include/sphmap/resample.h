@@ -20,8 +20,9 @@ struct ResampleOptions {
     Mat3 sourceFromDest = Mat3(1.0);
     /// Worker threads; 0 = library default (all cores).
     int threads = 0;
-    /// Maximum sub-samples per axis for Filter::Area (the footprint ratio decides below it).
-    int maxAreaSamples = 16;
+    /// Maximum sub-samples per axis for Filter::Area (the footprint's extent decides below it;
+    /// only the sphere map's outermost rim rings reach it).
+    int maxAreaSamples = 64;
     /// Write alpha 0 where the destination texel has no source (outside the disc...): adds an
     /// alpha channel when the source has none and some destination texel has no data.
     bool addAlpha = false;
