@@ -1,0 +1,174 @@
+// The real `sphmap crop` and `sphmap merge` binaries on real files: outputs, JSON, exit codes,
+// error messages.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "sphmap/io.h"
+
+using namespace sphmap;
+
+namespace {
+
+const std::string kBin = SPHMAP_BIN;
+const std::string kRender = std::string(SPHMAP_SHARED_DATA) + "/renders/venice_persp_povray.exr";
+
+std::string tmp(const std::string& name) {
+    const std::string dir = std::string(SPHMAP_TEST_TMP) + "/crop_cli";
+    std::filesystem::create_directories(dir);
+    return dir + "/" + name;
+}
+
+struct RunResult {
+    int code = -1;
+    std::string out, err;
+};
+
+RunResult run(const std::string& args) {
+    const std::string o = tmp("stdout.txt"), e = tmp("stderr.txt");
+    const int status = std::system((kBin + " " + args + " > " + o + " 2> " + e).c_str());
+    RunResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream fo(o), fe(e);
+    std::stringstream so, se;
+    so << fo.rdbuf();
+    se << fe.rdbuf();
+    r.out = so.str();
+    r.err = se.str();
+    return r;
+}
+
+double jsonNumber(const std::string& json, const std::string& key) {
+    std::smatch m;
+    if (!std::regex_search(json, m, std::regex("\"" + key + "\":\\s*([-0-9.eE]+)"))) return NAN;
+    return std::stod(m[1]);
+}
+
+TEST(CropCli, RenderToLatlongWithJson) {
+    const std::string out = tmp("venice_ll.exr"), overlay = tmp("venice_overlay.png");
+    const RunResult r = run("crop " + kRender + " -o " + out + " --hfov 30 --json --quiet --debug-overlay " + overlay);
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"center\":\\s*\\[([-0-9.]+),\\s*([-0-9.]+)\\]"))) << r.out;
+    // Detection on this render lands within 0.7 px of the truth (test_crop_render).
+    EXPECT_NEAR(std::stod(m[1]), 256.0, 0.7);
+    EXPECT_NEAR(std::stod(m[2]), 256.0, 0.7);
+    EXPECT_NEAR(jsonNumber(r.out, "radius"), 195.0, 0.8);
+    EXPECT_GT(jsonNumber(r.out, "confidence"), 0.8);
+    // β = asin(1/5) = 11.54°, and the focal length from the 30° field of view.
+    EXPECT_NEAR(jsonNumber(r.out, "half_angle_deg"), 11.537, 0.05);
+    EXPECT_NEAR(jsonNumber(r.out, "focal_px"), 955.4, 0.1);
+    EXPECT_GT(jsonNumber(r.out, "texels"), 0);  // the blind cone
+    auto img = readImage(out);
+    ASSERT_TRUE(img.ok()) << img.message();
+    // Default size: about π·R wide (R ≈ 195 px).
+    EXPECT_NEAR(img->image.width, 3.14159 * 195, 4);
+    EXPECT_EQ(img->image.width, 2 * img->image.height);
+    ASSERT_EQ(img->image.channels, 4);
+    // Alpha: 1 in front (+z, the image centre), 0 straight behind (−z, the left/right edges).
+    const auto& im = img->image;
+    EXPECT_EQ(im.at(im.width / 2, im.height / 2)[3], 1.0f);
+    EXPECT_EQ(im.at(0, im.height / 2)[3], 0.0f);
+    EXPECT_TRUE(std::filesystem::exists(overlay));
+}
+
+TEST(CropCli, GivenCircleOtherLayoutsAndOrthographicWarning) {
+    const std::string out = tmp("venice_cube.exr");
+    RunResult r = run("crop " + kRender + " -o " + out + " --to cube --size 64 --circle 256,256,195 --focal-px 955.4 --quiet");
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto img = readImage(out);
+    ASSERT_TRUE(img.ok());
+    EXPECT_EQ(img->image.width, 64);
+    EXPECT_EQ(img->image.height, 6 * 64);
+    // Without a focal length: orthographic, with a warning that states the error.
+    r = run("crop " + kRender + " -o " + tmp("ortho.exr") + " --to sphere --size 128 --circle 256,256,195");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("orthographic"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("β at the rim"), std::string::npos) << r.err;
+}
+
+TEST(CropCli, BadInputGivesClearErrors) {
+    RunResult r = run("crop " + kRender + " -o " + tmp("x.exr") + " --circle 256,abc,195");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--circle"), std::string::npos) << r.err;
+    r = run("crop " + kRender + " -o " + tmp("x.exr") + " --hfov 30 --focal-px 900");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("one way only"), std::string::npos) << r.err;
+    r = run("crop /nonexistent/ball.jpg -o " + tmp("x.exr"));
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("sphmap crop: error:"), std::string::npos) << r.err;
+    r = run("crop " + kRender + " -o " + kRender + " --hfov 30");
+    EXPECT_NE(r.code, 0);  // never overwrite the input
+    // A photo without a ball: refuse rather than unwrap a wrong circle.
+    const std::string flat = tmp("flat.exr");
+    ASSERT_TRUE(writeImage(flat, Image(300, 200, 3, 0.25f)).ok());
+    r = run("crop " + flat + " -o " + tmp("flat_ll.exr") + " --hfov 40");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("ball"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(tmp("flat_ll.exr")));
+}
+
+TEST(CropCli, MergeBracketsAndCatchAShift) {
+    // Three brackets, two stops apart, of a real HDR (sRGB codes, 8-bit PNG); a second set with
+    // the longest bracket moved 5 px to the right.
+    auto hdr = readImage(std::string(SPHMAP_SHARED_DATA) + "/hdri/studio.exr");
+    ASSERT_TRUE(hdr.ok()) << hdr.message();
+    const Image& src = hdr->image;
+    double mean = 0;
+    for (size_t i = 0; i < src.pixelCount(); ++i) mean += src.pixels[i * size_t(src.channels) + 1];
+    const double k = 0.18 / (mean / double(src.pixelCount()));
+    const auto bracket = [&](double t, int shift) {
+        Image img(src.width, src.height, 3);
+        for (int y = 0; y < src.height; ++y)
+            for (int x = 0; x < src.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const int sx = std::clamp(x - shift, 0, src.width - 1);
+                    const double e = std::clamp(src.at(sx, y)[c] * k * t, 0.0, 1.0);
+                    img.at(x, y)[c] = float(e <= 0.0031308 ? 12.92 * e : 1.055 * std::pow(e, 1 / 2.4) - 0.055);
+                }
+        return img;
+    };
+    std::string names, shifted;
+    const double times[] = {0.25, 1.0, 4.0};
+    for (int i = 0; i < 3; ++i) {
+        const std::string p = tmp("b" + std::to_string(i) + ".png"), q = tmp("s" + std::to_string(i) + ".png");
+        WriteOptions wo;
+        wo.displayColorSpace = "linear";  // the values are already sRGB-encoded
+        ASSERT_TRUE(writeImage(p, bracket(times[i], 0), wo).ok());
+        ASSERT_TRUE(writeImage(q, bracket(times[i], i == 2 ? 5 : 0), wo).ok());
+        names += " " + p;
+        shifted += " " + q;
+    }
+    RunResult r = run("merge" + names + " -o " + tmp("merged.exr") + " --times 0.25,1,4 --quiet");
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto m = readImage(tmp("merged.exr"));
+    ASSERT_TRUE(m.ok());
+    // Back to the scaled HDR: 8-bit quantisation over three brackets (test_merge: 0.3 % median).
+    std::vector<double> rel;
+    for (size_t i = 0; i < src.pixels.size(); i += 5) {
+        const double truth = src.pixels[i] * k;
+        if (truth > 0.01 && truth < 3.0) rel.push_back(std::abs(m->image.pixels[i] - truth) / truth);
+    }
+    std::sort(rel.begin(), rel.end());
+    EXPECT_LT(rel[rel.size() / 2], 0.01);
+    r = run("merge" + shifted + " -o " + tmp("merged_s.exr") + " --times 0.25,1,4");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("misaligned"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(tmp("merged_s.exr")));
+    r = run("merge" + shifted + " -o " + tmp("merged_s.exr") + " --times 0.25,1,4 --align --quiet");
+    EXPECT_EQ(r.code, 0) << r.err;
+    r = run("merge" + names + " -o " + tmp("m.exr") + " --times 0.25,1");
+    EXPECT_EQ(r.code, 2);
+}
+
+} // namespace
