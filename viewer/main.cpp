@@ -300,7 +300,7 @@ int run(int argc, char** argv)
         ->capture_default_str();
     cli.add_option("--from", o.from, "Layout of MAP when its file does not say (" + sphmap::layoutNameList() + ")");
     cli.add_option("--map-size", o.mapSize, "Largest sphere-map side kept after loading (0 = no limit)")->capture_default_str();
-    cli.add_option("--filter", o.filter, "Texture filter: mipmap (trilinear) | linear (bilinear, level 0)")
+    cli.add_option("--filter", o.filter, "Texture filter: mipmap (trilinear) | aniso (+ anisotropic) | linear (bilinear)")
         ->capture_default_str();
     cli.add_flag("--background", o.background, "Draw the environment behind the mesh");
     cli.add_flag("-q,--quiet", o.quiet, "No notes (errors and warnings still print)");
@@ -323,7 +323,7 @@ int run(int argc, char** argv)
     s.blend = choice(parseBlendMode(o.blend), o.blend, "--blend", "blend, modulate, decal, add, replace");
     s.space = choice(parseMapSpace(o.space), o.space, "--space", "world, eye");
     s.camera.projection = choice(parseProjection(o.camera), o.camera, "--camera", "persp, ortho");
-    s.filter = choice(parseTextureFilter(o.filter), o.filter, "--filter", "mipmap, linear");
+    s.filter = choice(parseTextureFilter(o.filter), o.filter, "--filter", "mipmap, aniso, linear");
     const std::vector<double> view = parseCount(o.view, "--view", 2, "yaw,pitch in degrees");
     s.camera.yawDeg = view[0];
     s.camera.pitchDeg = view[1];

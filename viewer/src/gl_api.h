@@ -7,7 +7,10 @@
 
 #define SPHVIEW_GL_FUNCTIONS(X)                                                   \
     X(PFNGLGETSTRINGPROC, glGetString)                                            \
+    X(PFNGLGETSTRINGIPROC, glGetStringi)                                          \
+    X(PFNGLTEXPARAMETERFPROC, glTexParameterf)                                    \
     X(PFNGLGETINTEGERVPROC, glGetIntegerv)                                        \
+    X(PFNGLGETFLOATVPROC, glGetFloatv)                                            \
     X(PFNGLGETERRORPROC, glGetError)                                              \
     X(PFNGLVIEWPORTPROC, glViewport)                                              \
     X(PFNGLCLEARCOLORPROC, glClearColor)                                          \

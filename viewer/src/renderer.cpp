@@ -226,6 +226,26 @@ void Renderer::setMesh(const Mesh& mesh)
 
 void Renderer::finish() const { glFinish(); }
 
+float Renderer::maxAnisotropy() const
+{
+    if (maxAnisotropy_ < 0.0f) {
+        maxAnisotropy_ = 0.0f;
+        int count = 0;
+        glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+        for (int i = 0; i < count; ++i) {
+            const auto* name = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, unsigned(i)));
+            const std::string ext = name ? name : "";
+            if (ext == "GL_EXT_texture_filter_anisotropic" || ext == "GL_ARB_texture_filter_anisotropic") {
+                float v = 0.0f;
+                glGetFloatv(GL_MAX_TEXTURE_MAX_ANISOTROPY, &v);
+                maxAnisotropy_ = v;
+                break;
+            }
+        }
+    }
+    return maxAnisotropy_;
+}
+
 int Renderer::maxTextureSize() const
 {
     int size = 0;
@@ -264,9 +284,14 @@ Status Renderer::upload(Texture& slot, const Image& image, int id, TextureFilter
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    if (filter == TextureFilter::Mipmap) {
+    if (filter != TextureFilter::Linear) {
         glGenerateMipmap(GL_TEXTURE_2D);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        // A sphere map's footprint is anisotropic toward the rim (1/cos²(θ/2): 15:1 at 150°);
+        // isotropic mip selection blurs it to streaks there. Anisotropic filtering where the
+        // driver has it (core in 4.6, an extension everywhere else).
+        if (filter == TextureFilter::Anisotropic && maxAnisotropy() > 1.0f)
+            glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY, std::min(16.0f, maxAnisotropy()));
     } else {
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     }

@@ -45,6 +45,8 @@ public:
     void present(int framebufferWidth, int framebufferHeight) const;
     /// Waits until the GL has finished every command (for timing).
     void finish() const;
+    /// The driver's largest anisotropy (0 when it has no anisotropic filtering).
+    float maxAnisotropy() const;
     /// GL_MAX_TEXTURE_SIZE.
     int maxTextureSize() const;
     /// How many texture uploads happened so far (tests check that unused levels are not sent).
@@ -71,6 +73,7 @@ private:
     Texture slots_[2];
     float levelMix_ = 0.0f;
     int uploads_ = 0;
+    mutable float maxAnisotropy_ = -1.0f;
 };
 
 } // namespace sphview

@@ -36,8 +36,8 @@ constexpr std::array<std::pair<std::string_view, MapSpace>, 2> kMapSpaces{{
 constexpr std::array<std::pair<std::string_view, Projection>, 3> kProjections{{
     {"persp", Projection::Perspective}, {"ortho", Projection::Orthographic},
     {"perspective", Projection::Perspective}}};
-constexpr std::array<std::pair<std::string_view, TextureFilter>, 2> kFilters{{
-    {"linear", TextureFilter::Linear}, {"mipmap", TextureFilter::Mipmap}}};
+constexpr std::array<std::pair<std::string_view, TextureFilter>, 3> kFilters{{
+    {"linear", TextureFilter::Linear}, {"mipmap", TextureFilter::Mipmap}, {"aniso", TextureFilter::Anisotropic}}};
 constexpr double kPi = 3.14159265358979323846;
 
 } // namespace

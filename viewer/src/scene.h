@@ -16,8 +16,9 @@ enum class BlendMode { Blend = 0, Modulate = 1, Decal = 2, Add = 3, Replace = 4 
 /// World-space map (view axis +z of the world, the lecture) or eye space (GL_SPHERE_MAP).
 enum class MapSpace { World, Eye };
 enum class Projection { Perspective, Orthographic };
-/// Texture minification: bilinear on level 0, or trilinear over mipmaps.
-enum class TextureFilter { Linear, Mipmap };
+/// Texture minification: bilinear on level 0, trilinear over mipmaps, or trilinear with
+/// anisotropic filtering (sharper toward the sphere map's rim; ~4× slower on llvmpipe).
+enum class TextureFilter { Linear, Mipmap, Anisotropic };
 
 std::optional<ShaderSet> parseShaderSet(std::string_view name);
 std::optional<BlendMode> parseBlendMode(std::string_view name);
