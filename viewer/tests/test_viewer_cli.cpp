@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "sphmap/analytic.h"
+#include "test_data.h"
 #include "sphmap/io.h"
 #include "sphmap/projection.h"
 
@@ -82,13 +84,22 @@ TEST(ViewerCli, ScreenshotWritesAPictureOfTheRequestedSize)
 
 TEST(ViewerCli, LatlongInputAndLectureShaderAndBackground)
 {
-    const std::string map = std::string(SPHMAP_SHARED_DATA) + "/hdri/courtyard.exr";
+    // A latlong (2:1) analytic environment, converted to a sphere map on load.
+    const std::string map = tmp() + "/sample_latlong.exr";
+    auto ll = sphmap::makeProjection(sphmap::Layout::LatLong, 256, 128);
+    ASSERT_TRUE(sphmap::writeImage(map, sphmap::renderAnalytic(sphmap::AnalyticEnvironment::random(2, 8, 5, 200), **ll, 2)));
     const std::string out = tmp() + "/latlong_lecture.png";
     fs::remove(out);
     const ViewRun r = runView("'" + map + "' --shader lecture --blend blend --background --map-size 256 --size 96x96 "
                       "--screenshot '" + out + "' -q");
     ASSERT_EQ(r.code, 0) << r.output;
-    EXPECT_TRUE(fs::exists(out));
+    auto img = sphmap::readImage(out);
+    ASSERT_TRUE(img) << img.message();
+    // The background fills the frame with the environment, whose lobes make the frame vary
+    // (a blank frame has a range of 0; the lobes span more than 0.1 after encoding).
+    float lo = 1e9f, hi = -1e9f;
+    for (float v : img->image.pixels) lo = std::min(lo, v), hi = std::max(hi, v);
+    EXPECT_GT(hi - lo, 0.1f);
 }
 
 TEST(ViewerCli, NoDisplayIsAClearErrorNotACrash)
@@ -179,7 +190,7 @@ TEST(ViewerCli, GlossyChainFromAPatternChangesWithRoughness)
         std::snprintf(name, sizeof name, "/chain_%02d.exr", l);
         ASSERT_TRUE(sphmap::writeImage(tmp() + name, sphmap::renderAnalytic(env, **proj, 2, kappas[l])));
     }
-    const std::string bunny = std::string(SPHMAP_SHARED_DATA) + "/meshes/bunny.obj";
+    const std::string bunny = sphview::test::dataFile("meshes/bunny.obj");
     std::vector<sphmap::Image> frames;
     for (const char* roughness : {"0", "1"}) {
         const std::string out = tmp() + "/chain_bunny_" + roughness + ".png";

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "environment.h"
+#include "test_data.h"
 #include "sphmap/metrics.h"
 
 namespace sphview::test {
@@ -159,8 +160,8 @@ TEST(GpuVsCpu, FramesEqualTheLibraryProjection)
     const int n = 512, width = 320, height = 240;
     const Image map = analyticSphereMap(smoothEnvironment(), n);
     ASSERT_TRUE(R.setEnvironment(map, 3001, nullptr, -1, 0.0f, TextureFilter::Linear));
-    const std::string bunny = std::string(SPHMAP_SHARED_DATA) + "/meshes/bunny.obj";
-    const std::string teapot = std::string(SPHMAP_SHARED_DATA) + "/meshes/teapot.obj";
+    const std::string bunny = dataFile("meshes/bunny.obj");
+    const std::string teapot = dataFile("meshes/teapot.obj");
     const GpuCpuCase cases[] = {
         {"sphere_persp", "sphere", Projection::Perspective, 0, 0, {0, 0, 0}, MapSpace::World},
         {"torus_view", "torus", Projection::Perspective, 35, 25, {0, 0, 0}, MapSpace::World},
@@ -310,7 +311,7 @@ TEST(Glossy, BunnyFrameChangesWithTheLevelAndOnlyUsedLevelsLoad)
     EXPECT_TRUE(byDefault->loadedLevels().empty()) << "nothing is read before it is needed";
     auto chain = GlossyChain::create(paths, {0.0, 0.5, 1.0}, {});
     ASSERT_TRUE(chain) << chain.message();
-    auto mesh = loadObj(std::string(SPHMAP_SHARED_DATA) + "/meshes/bunny.obj");
+    auto mesh = loadObj(dataFile("meshes/bunny.obj"));
     ASSERT_TRUE(mesh) << mesh.message();
     R.setMesh(*mesh);
     Scene scene;
