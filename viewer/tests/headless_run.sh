@@ -3,7 +3,12 @@
 # on machines without a display or GPU. Xvfb picks a free display itself (-displayfd), so
 # parallel CTest runs do not race for a display number as `xvfb-run -a` can.
 # SPHMAP_VIEW_USE_DISPLAY=1 uses the current $DISPLAY instead.
-if [ "${SPHMAP_VIEW_USE_DISPLAY:-0}" = 1 ] && [ -n "$DISPLAY" ]; then exec "$@"; fi
+if [ "${SPHMAP_VIEW_USE_DISPLAY:-0}" = 1 ] && [ -n "${DISPLAY:-}" ]; then exec "$@"; fi
+# Listing the tests (gtest_discover_tests at build time) needs no display: no Xvfb, so a
+# machine without one still builds.
+for arg in "$@"; do
+  if [ "$arg" = "--gtest_list_tests" ]; then exec "$@"; fi
+done
 if ! command -v Xvfb >/dev/null 2>&1; then
   echo "headless_run.sh: Xvfb not found (Debian: apt-get install xvfb)" >&2
   exit 1
