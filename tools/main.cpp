@@ -1,4 +1,5 @@
 // sphmap: the command line. Each subcommand lives in its own cmd_*.cpp and registers itself.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -56,6 +57,13 @@ int main(int argc, char** argv) {
     }
 
     std::string cmdName = "sphmap";
+    if (argc > 1 && argv[1][0] != '-' && std::none_of(cmds.begin(), cmds.end(), [&](const Command& c) { return c.name == argv[1]; })) {
+        std::string names;
+        for (const auto& c : cmds) names += (names.empty() ? "" : ", ") + c.name;
+        std::cerr << "sphmap: error: unknown command '" << argv[1] << "' (allowed: " << names << ")\n"
+                  << "Run 'sphmap --help' for the commands and examples.\n";
+        return kExitUsage;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -202,9 +202,7 @@ Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid) {
     return Vec2(ex * grid, ey * grid);
 }
 
-Vec3 safeNormalize(const Vec3& v) {
-    const double l2 = v.x * v.x + v.y * v.y + v.z * v.z;
-    if (l2 > 1e-280 && l2 < 1e280) return v * (1.0 / std::sqrt(l2));  // no overflow, no underflow: the common case
+Vec3 safeNormalizeScaled(const Vec3& v) {
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return Vec3(0, 0, 1);
     const double s = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
     if (s == 0 || !std::isfinite(s)) return Vec3(0, 0, 1);

@@ -6,6 +6,8 @@
 // (i, j) at (i + 0.5, j + 0.5).
 #include <glm/glm.hpp>
 
+#include <cmath>
+
 #include <memory>
 #include <optional>
 #include <string>
@@ -100,9 +102,16 @@ glm::ivec2 matchingSize(Layout from, int width, int height, Layout to);
 /// grid > 1 it sees texels whose stretch varies inside them (a disc's outermost ring).
 Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid = 1);
 
+/// The slow path of safeNormalize: scales first; +z for the zero vector and non-finite input.
+Vec3 safeNormalizeScaled(const Vec3& v);
+
 /// Normalises with scaling (safe for lengths from 1e-300 to 1e300); returns +z for the zero
 /// vector and for non-finite input.
-Vec3 safeNormalize(const Vec3& v);
+inline Vec3 safeNormalize(const Vec3& v) {
+    const double l2 = v.x * v.x + v.y * v.y + v.z * v.z;
+    if (l2 > 1e-280 && l2 < 1e280) return v * (1.0 / std::sqrt(l2));  // no overflow or underflow: the common case
+    return safeNormalizeScaled(v);
+}
 
 /// The rotation world ← source frame for yaw (about +y), pitch (about +x) and roll (about +z),
 /// in degrees, applied to a direction in the order roll, then pitch, then yaw:

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs the Debian packages sphmap builds and tests with (run as root on Debian 12).
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends \
+  build-essential cmake ninja-build pkg-config \
+  libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev libopencv-dev \
+  libtbb-dev libcli11-dev libglm-dev libglfw3-dev libtinyobjloader-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev \
+  libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 mesa-utils xvfb xauth \
+  >/dev/null
