@@ -24,7 +24,7 @@ constexpr double kFullFrameDiagonalMm = 43.2666;
 
 struct CropArgs {
     std::vector<std::string> inputs;
-    std::string output, to = "latlong", size, filter = "area", rotate, circle, ellipse, fit = "circle";
+    std::string output, to = "latlong", size, filter = "bilinear", rotate, circle, ellipse, fit = "circle";
     std::string debugOverlay, principalPoint, times;
     double hfovDeg = 0, focalPx = 0, focalMm = 0, sensorMm = 0, distance = 0, ballDiameter = 0;
     double minConfidence = 0.5;
@@ -307,7 +307,10 @@ std::function<int()> setupCrop(CLI::App& app) {
     app.add_option("-o,--output", a->output, "Output map (the format follows the extension)")->required();
     app.add_option("--to", a->to, "Output layout: " + layoutNameList())->capture_default_str();
     app.add_option("--size", a->size, "Output size: N or WxH (default: what the ball's pixel radius R supports, ≈ π·R wide for latlong)");
-    app.add_option("--filter", a->filter, "Filter: " + filterNameList())->capture_default_str();
+    app.add_option("--filter", a->filter,
+                   "Filter: " + filterNameList() + " (area integrates each output texel's footprint: better when the output is "
+                   "much coarser than the ball, and slower)")
+        ->capture_default_str();
     app.add_option("--rotate", a->rotate, "Rotate the environment by yaw,pitch,roll degrees (to level it)");
     app.add_option("--circle", a->circle, "The ball's outline cx,cy,r in pixels (origin top-left, pixel centres at +0.5): no detection");
     app.add_option("--ellipse", a->ellipse, "The ball's outline cx,cy,a,b,angle (semi-axes px, major-axis angle in degrees, clockwise from +x)");

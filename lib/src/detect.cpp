@@ -22,18 +22,31 @@ constexpr double kNearlyAsGood = 0.85;
 
 // Tonemapped luminance: sqrt(L / (1 + L)), monotone and bounded so that HDR highlights do not
 // swamp the edge search and 8-bit photos keep roughly their encoded contrast.
+inline float tonemap(const float* p, int channels) {
+    double L = channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
+    if (!(L > 0)) L = 0;  // NaN and negatives
+    if (L > 1e30) L = 1e30;
+    return float(std::sqrt(L / (1.0 + L)));
+}
+
+// A gray view: either its own pixels (the reduced image) or the photo itself, tonemapped on the
+// fly (the full-resolution search reads only a band around the outline).
 struct Gray {
     int w = 0, h = 0;
     std::vector<float> v;
-    float at(int x, int y) const { return v[size_t(y) * size_t(w) + size_t(x)]; }
-    // Bilinear at a continuous position (pixel centres at +0.5); caller keeps it inside.
+    const Image* photo = nullptr;
+    float at(int x, int y) const {
+        return photo ? tonemap(photo->at(x, y), photo->channels) : v[size_t(y) * size_t(w) + size_t(x)];
+    }
+    // Bilinear at a continuous position (pixel centres at +0.5), clamped to the image.
     float sample(double x, double y) const {
         const double fx = std::clamp(x - 0.5, 0.0, double(w - 1)), fy = std::clamp(y - 0.5, 0.0, double(h - 1));
-        const int x0 = std::min(int(fx), w - 2 < 0 ? 0 : w - 2), y0 = std::min(int(fy), h - 2 < 0 ? 0 : h - 2);
+        const int x0 = std::min(int(fx), std::max(0, w - 2)), y0 = std::min(int(fy), std::max(0, h - 2));
         const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
         const float ax = float(fx - x0), ay = float(fy - y0);
-        const float a = at(x0, y0) + ax * (at(x1, y0) - at(x0, y0));
-        const float b = at(x0, y1) + ax * (at(x1, y1) - at(x0, y1));
+        const float v00 = at(x0, y0), v10 = at(x1, y0), v01 = at(x0, y1), v11 = at(x1, y1);
+        const float a = v00 + ax * (v10 - v00);
+        const float b = v01 + ax * (v11 - v01);
         return a + ay * (b - a);
     }
     bool inside(double x, double y, double margin) const {
@@ -41,35 +54,27 @@ struct Gray {
     }
 };
 
-Gray toGray(const Image& img) {
+Gray fullView(const Image& img) {
     Gray g;
     g.w = img.width;
     g.h = img.height;
-    g.v.resize(img.pixelCount());
-    const int nc = img.channels;
-    parallelFor(img.height, 16, 0, [&](int y0, int y1) {
-        for (int y = y0; y < y1; ++y) {
-            for (int x = 0; x < img.width; ++x) {
-                const float* p = img.at(x, y);
-                double L = nc >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
-                if (!(L > 0)) L = 0;  // NaN and negatives
-                if (L > 1e30) L = 1e30;
-                g.v[size_t(y) * size_t(img.width) + size_t(x)] = float(std::sqrt(L / (1.0 + L)));
-            }
-        }
-    });
+    g.photo = &img;
     return g;
 }
 
-Gray reduce(const Gray& g, double scale) {
-    const int w = std::max(8, int(std::lround(g.w * scale))), h = std::max(8, int(std::lround(g.h * scale)));
-    cv::Mat src(g.h, g.w, CV_32F, const_cast<float*>(g.v.data()));
-    cv::Mat dst;
-    cv::resize(src, dst, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+// The photo reduced by `scale` (area average of the colour values), then tonemapped.
+Gray reduce(const Image& img, double scale) {
+    const int w = std::max(8, int(std::lround(img.width * scale))), h = std::max(8, int(std::lround(img.height * scale)));
     Gray out;
     out.w = w;
     out.h = h;
-    out.v.assign(dst.ptr<float>(0), dst.ptr<float>(0) + size_t(w) * size_t(h));
+    out.v.resize(size_t(w) * size_t(h));
+    cv::Mat src(img.height, img.width, CV_MAKETYPE(CV_32F, img.channels), const_cast<float*>(img.pixels.data()));
+    cv::Mat dst;
+    if (w == img.width && h == img.height) dst = src;
+    else cv::resize(src, dst, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) out.v[size_t(y) * size_t(w) + size_t(x)] = tonemap(dst.ptr<float>(y) + size_t(x) * size_t(img.channels), img.channels);
     return out;
 }
 
@@ -434,10 +439,10 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         return Status::error("the photo is too small to look for a ball in (" + std::to_string(photo.width) + "×" +
                              std::to_string(photo.height) + ")");
     options.reporter.step("detect", 0.0);
-    const Gray full = toGray(photo);
+    const Gray full = fullView(photo);
     const int longest = std::max(photo.width, photo.height);
     const double s = std::min(1.0, double(options.coarseSize) / longest);
-    const Gray coarse = s < 1.0 ? reduce(full, s) : full;
+    const Gray coarse = reduce(photo, s);
     const int minDim = std::min(coarse.w, coarse.h), maxDim = std::max(coarse.w, coarse.h);
     const int rays = std::max(64, options.rays);
 

@@ -118,7 +118,9 @@ double solveMirror(double k, double theta, double aMax, double a, int maxIter) {
         if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
         const double step = std::abs(next - a);
         a = next;
-        if (step <= 1e-13 || hi - lo <= 1e-15) break;
+        // Newton converges quadratically here (|g''/2g'| < 1): a step below 1e-7 leaves an
+        // error below ~1e-14.
+        if (step <= 1e-7 || hi - lo <= 1e-15) break;
     }
     return a;
 }
