@@ -74,8 +74,10 @@ TEST(BlurClosedForm, AutoAndExactOnSphereMapAndLatLong) {
             SCOPED_TRACE(std::string(m.name) + " sigma " + std::to_string(s));
             const Image reference = renderAnalytic(env, *p, 3, kappaFromSigmaDeg(s));
             const double eAuto = closedFormError(reference, *p, input, s, BlurMethod::Auto);
-            const double eExact = closedFormError(reference, *p, input, s, BlurMethod::Exact);
-            // The lecture's blur (cv::GaussianBlur) costs seconds at σ = 60° (±4σ = 1000 px taps).
+            // exact at σ = 2° on these sizes takes seconds (a 1080×540 working map): long runs
+            // only. The lecture's blur (cv::GaussianBlur) costs seconds at σ = 60° (±4σ taps).
+            const bool runExact = s > 2 || longTests();
+            const double eExact = runExact ? closedFormError(reference, *p, input, s, BlurMethod::Exact) : 0.0;
             const double eImage = s <= 16 || longTests() ? closedFormError(reference, *p, input, s, BlurMethod::Image) : 1.0;
             std::printf("[ closed form ] %-18s σ=%4.0f°  auto %.3e  exact %.3e  image (lecture) %.3e\n", m.name, s, eAuto, eExact,
                         eImage);
@@ -306,21 +308,30 @@ TEST(Blur, MaskedTexelsDoNotCount) {
         }
 }
 
-TEST(Blur, ChainMatchesSingleLevelsAndGetsSmoother) {
+TEST(Blur, ChainIsAsGoodAsSingleLevelsAndGetsSmoother) {
+    // The chain reduces coarse levels from finer reduced maps instead of the input; the extra
+    // prefilter is taken off the kernel, so each level stays as close to the closed form as a
+    // single blur (within 1.5× its error, plus 2e-4 for the second tent's non-Gaussian shape).
     const auto p = proj(Layout::Sphere, 256, 256);
-    const Image input = renderAnalytic(AnalyticEnvironment::random(5), *p, 2);
+    const AnalyticEnvironment env = AnalyticEnvironment::random(5);
+    const Image input = renderAnalytic(env, *p, 2);
     std::vector<std::unique_ptr<Kernel>> kernels;
-    for (double s : {2.0, 4.0, 8.0, 16.0}) kernels.push_back(makeGaussianKernel(kappaFromSigmaDeg(s)));
-    auto chain = blurChain(input, *p, kernels, *p);
+    const std::vector<double> sigmas = {2.0, 4.0, 8.0, 16.0};
+    for (double s : sigmas) kernels.push_back(makeGaussianKernel(kappaFromSigmaDeg(s)));
+    std::vector<BlurStats> stats;
+    auto chain = blurChain(input, *p, kernels, *p, {}, &stats);
     ASSERT_TRUE(chain.ok());
     ASSERT_EQ(chain->size(), 4u);
     double lastMax = 1e30;
     for (size_t l = 0; l < kernels.size(); ++l) {
+        const Image reference = renderAnalytic(env, *p, 3, kappaFromSigmaDeg(sigmas[l]));
         auto single = blur(input, *p, *kernels[l], *p);
         ASSERT_TRUE(single.ok());
-        // A reduced source made from a finer reduced map instead of the input: two area
-        // averages instead of one, 1e-3 relative at most.
-        EXPECT_LT(compareSameLayout((*chain)[l], *single, *p).all.relRmse, 1e-3) << l;
+        const double eChain = compareSameLayout((*chain)[l], reference, *p).all.relRmse;
+        const double eSingle = compareSameLayout(*single, reference, *p).all.relRmse;
+        std::printf("[ chain ] σ=%4.0f° working %d rows: chain %.3e  single %.3e\n", sigmas[l], stats[l].workHeight, eChain,
+                    eSingle);
+        EXPECT_LT(eChain, 1.5 * eSingle + 2e-4) << l;
         double mx = 0;
         for (float v : (*chain)[l].pixels) mx = std::max(mx, double(v));
         EXPECT_LT(mx, lastMax);

@@ -35,14 +35,15 @@ constexpr std::array<MethodEntry, 4> kMethods = {{
     {BlurMethod::Image, "image"},
 }};
 
-// Worst relative RMSE over σ = 1°..60° on a 1024² sphere map and a 2048×1024 latlong, as
-// bench_blur measured it (seed 7; docs/blur.md has the full table). On sphere maps every tier
-// bottoms out near 1e-3: the rim band (θ > 150°), where the input's texels are long and thin.
+// Worst relative RMSE over σ = 1°, 2°, 4°, 8°, 16°, 32°, 60° on a 1024² sphere map and a
+// 2048×1024 latlong, as bench_blur measured it (seed 7; docs/blur.md has the full table). The
+// worst case of every fast tier is σ = 8°, where the working map is coarsest relative to σ
+// before the 32-row minimum takes over.
 const std::vector<BlurTier> kTiers = {
-    {"fast-1.5", 1.5, 3.33e-3},
-    {"fast-2", 2.0, 1.70e-3},
-    {"fast-3", 3.0, 1.10e-3},
-    {"exact", 6.0, 1.23e-3},
+    {"fast-1.5", 1.5, 2.83e-3},
+    {"fast-2", 2.0, 1.30e-3},
+    {"fast-3", 3.0, 7.53e-4},
+    {"exact", 6.0, 2.38e-4},
 };
 // Auto keeps a factor 2 between the measured error and --max-error: other environments than
 // the benchmark's (sharper lobes, lobes at the rim) do worse.
@@ -363,7 +364,6 @@ Plan planFor(const Kernel& kernel, const Projection& srcProj, const Projection& 
         return plan;
     }
     const double sigma = kernel.coreSigma();
-    const double finest = std::min(texelAngleAtCentre(srcProj), texelAngleAtCentre(dstProj));
     const double coarsest = std::max(texelAngleAtCentre(srcProj), texelAngleAtCentre(dstProj));
     // Narrower than a quarter texel of the coarser map: the response at its Nyquist frequency
     // is e^{−π²σ²/2} ≥ 0.73, i.e. nothing a resample does not do already.
@@ -382,34 +382,154 @@ Plan planFor(const Kernel& kernel, const Projection& srcProj, const Projection& 
     }
     plan.tier = &kTiers[size_t(tierIndex)];
     plan.texelsPerSigma = options.texelsPerSigma > 0 ? options.texelsPerSigma : plan.tier->texelsPerSigma;
-    // Never finer than twice the finer map's own resolution: the data hold nothing finer.
-    const double hCap = std::min(double(kMaxWorkHeight), std::ceil(2.0 * kPi / finest));
+    // Never finer than the source's own resolution at its best-sampled place: the data hold
+    // nothing finer (a finer working map only repeats source texels).
+    const double hCap = std::min(double(kMaxWorkHeight), std::ceil(kPi * pixelsPerRadianAtCentre(srcProj)));
     const double h = std::ceil(plan.texelsPerSigma * kPi / sigma);
     // exact also keeps at least 64 rows (2.8° texels) for the widest lobes.
-    const double minH = tierIndex == int(kTiers.size()) - 1 ? 2.0 * kMinWorkHeight : double(kMinWorkHeight);
+    const double minH = plan.texelsPerSigma >= kTiers.back().texelsPerSigma ? 2.0 * kMinWorkHeight : double(kMinWorkHeight);
     plan.workHeight = int(std::clamp(h, minH, std::max(minH, hCap)));
     return plan;
 }
 
-/// The kernel actually applied on the working map. The working texels hold area means (a box
-/// of width h = π/H in latitude, which adds variance h²/12 per axis), so a Gaussian is
-/// narrowed by that variance to land on the requested one: 1/κ' = 1/κ − h²/12 (at most halved).
-std::unique_ptr<Kernel> workingKernel(const Kernel& kernel, int workHeight) {
-    if (kernel.type() != KernelType::Gaussian) return nullptr;
+/// The variance per axis (rad²) one splat reduction to a 2H × H working map adds: a tent of
+/// half-width h = π/H, variance h²/6.
+double splatVariance(int workHeight) {
     const double h = kPi / workHeight;
+    return h * h / 6.0;
+}
+
+/// The kernel actually applied on the working map. The working texels hold tent-weighted
+/// means (prefilterVariance per axis, from splatVariance of each reduction that made them), so
+/// a Gaussian is narrowed by that variance to land on the requested one (variances of
+/// Gaussian-like filters add): 1/κ' = 1/κ − prefilterVariance, at most halved.
+std::unique_ptr<Kernel> workingKernel(const Kernel& kernel, double prefilterVariance) {
+    if (kernel.type() != KernelType::Gaussian) return nullptr;
     const double var = 1.0 / kernel.coreKappa();
-    const double corrected = std::max(0.5 * var, var - h * h / 12.0);
+    const double corrected = std::max(0.5 * var, var - prefilterVariance);
     return makeGaussianKernel(1.0 / corrected);
 }
 
+/// Reduces any map to the 2H × H latlong working map by splatting: every source texel is
+/// cut into sub-samples finer than a working texel (each carrying its share of the texel's
+/// solid angle and the texel's own value), and each sub-sample is spread over the 4 nearest
+/// working texels with bilinear (tent) weights. Nothing is interpolated, so all of a texel's
+/// flux lands in the working map, and the tent keeps its centroid: a sun smaller than a
+/// working texel stays where it is (a box reduction would move it to the texel centre).
+/// Working texel = Σ w·Ω·L / Σ w·Ω (a constant stays constant); texels no sub-sample reached
+/// (only where the source is much coarser) take a bilinear sample of the source.
 Result<Image> reduceTo(const Image& src, const Projection& srcProj, int workHeight, int threads) {
-    auto proj = makeProjection(Layout::LatLong, 2 * workHeight, workHeight);
+    const int H = workHeight, W = 2 * H, C = src.channels;
+    auto proj = makeProjection(Layout::LatLong, W, H);
     if (!proj) return proj.status();
-    ResampleOptions ro;
-    ro.filter = Filter::Area;
-    ro.threads = threads;
-    ro.maxAreaSamples = 16;
-    return resample(src, srcProj, **proj, ro);
+    const double h = kPi / H;
+    std::vector<double> acc(size_t(W) * H * C, 0.0), wAcc(size_t(W) * H, 0.0);
+    const int SW = src.width, SH = src.height;
+    // Sub-sample directions and weights are computed in parallel per source row band, the
+    // splats added serially in row order (the result does not depend on the thread count).
+    struct Sample {
+        Vec2 uv;  // working-map pixel position
+        double w;
+        int x, y;  // source texel
+    };
+    const int band = 16;
+    std::vector<std::vector<Sample>> bands(size_t((SH + band - 1) / band));
+    parallelFor(int(bands.size()), 1, threads, [&](int b0, int b1) {
+        for (int b = b0; b < b1; ++b) {
+            auto& out = bands[size_t(b)];
+            const int y0 = b * band, y1 = std::min(SH, y0 + band);
+            std::vector<Vec3> top(size_t(SW) + 1), bottom(size_t(SW) + 1);
+            for (int x = 0; x <= SW; ++x) top[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y0));
+            for (int y = y0; y < y1; ++y) {
+                for (int x = 0; x <= SW; ++x) bottom[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y + 1));
+                for (int x = 0; x < SW; ++x) {
+                    const double omega = srcProj.texelSolidAngle(x, y);
+                    if (!(omega > 0)) continue;
+                    const double ex = std::max(glm::length(top[size_t(x) + 1] - top[size_t(x)]),
+                                               glm::length(bottom[size_t(x) + 1] - bottom[size_t(x)]));
+                    const double ey = std::max(glm::length(bottom[size_t(x)] - top[size_t(x)]),
+                                               glm::length(bottom[size_t(x) + 1] - top[size_t(x) + 1]));
+                    // Sub-samples no further apart than a working texel: the tent splat
+                    // then leaves no gaps.
+                    const int nx = std::clamp(int(std::ceil(ex / h)), 1, 32);
+                    const int ny = std::clamp(int(std::ceil(ey / h)), 1, 32);
+                    const size_t first = out.size();
+                    double wSum = 0;
+                    for (int j = 0; j < ny; ++j)
+                        for (int i = 0; i < nx; ++i) {
+                            const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
+                            const auto d = srcProj.pixelToDir(q);
+                            if (!d) continue;
+                            const double w = nx * ny == 1 ? 1.0 : srcProj.solidAngleDensity(q);
+                            if (!(w > 0)) continue;
+                            const auto uv = (*proj)->dirToPixel(*d);
+                            if (!uv) continue;
+                            out.push_back({*uv, w, x, y});
+                            wSum += w;
+                        }
+                    if (out.size() == first) {
+                        // A rim sliver whose sub-samples all missed: its centre, continued.
+                        const auto uv = (*proj)->dirToPixel(srcProj.pixelToDirExtended(Vec2(x + 0.5, y + 0.5)));
+                        if (uv) out.push_back({*uv, 1.0, x, y});
+                        wSum = 1.0;
+                    }
+                    for (size_t k = first; k < out.size(); ++k) out[k].w *= omega / wSum;
+                }
+                std::swap(top, bottom);
+            }
+        }
+    });
+    // Latitude tent: half-width one row. Longitude tent: half-width one row's angle h too,
+    // i.e. 1/cos φ columns, so the tent is the same on the sphere everywhere (variance h²/6 per
+    // axis, which workingKernel takes off the Gaussian) instead of narrowing toward the poles.
+    std::vector<double> colW;
+    for (const auto& samples : bands) {
+        for (const Sample& sm : samples) {
+            const float* v = src.at(sm.x, sm.y);
+            const double fy = sm.uv.y - 0.5;
+            const int y0 = int(std::floor(fy));
+            const double ay = fy - y0;
+            for (int j = 0; j < 2; ++j) {
+                int row = y0 + j, shift = 0;
+                // Over the pole: row −1 is row 0 half a turn away.
+                if (row < 0) row = -row - 1, shift = H;
+                else if (row >= H) row = 2 * H - row - 1, shift = H;
+                const double wy = j ? ay : 1.0 - ay;
+                if (wy <= 0) continue;
+                const double r = std::min(double(H), 1.0 / std::max(1e-9, std::cos((0.5 - (row + 0.5) / H) * kPi)));
+                const double fx = sm.uv.x - 0.5;
+                const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
+                colW.clear();
+                double cSum = 0;
+                for (int c = c0; c <= c1; ++c) {
+                    const double t = std::max(0.0, 1.0 - std::abs(c - fx) / r);
+                    colW.push_back(t);
+                    cSum += t;
+                }
+                if (!(cSum > 0)) continue;
+                for (int c = c0; c <= c1; ++c) {
+                    const double w = sm.w * wy * colW[size_t(c - c0)] / cSum;
+                    if (w <= 0) continue;
+                    const int col = (((c + shift) % W) + W) % W;
+                    const size_t k = size_t(row) * W + size_t(col);
+                    wAcc[k] += w;
+                    for (int ch = 0; ch < C; ++ch) acc[k * C + size_t(ch)] += w * v[ch];
+                }
+            }
+        }
+    }
+    Image work(W, H, C, 0.0f);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const size_t k = size_t(y) * W + size_t(x);
+            float* o = work.at(x, y);
+            if (wAcc[k] > 0) {
+                for (int c = 0; c < C; ++c) o[c] = float(acc[k * C + size_t(c)] / wAcc[k]);
+            } else if (const auto p = srcProj.dirToPixel((*proj)->pixelToDirExtended(Vec2(x + 0.5, y + 0.5)))) {
+                sampleAt(src, srcProj, *p, Filter::Bilinear, o);
+            }
+        }
+    return work;
 }
 
 Result<Image> copyTo(const Image& src, const Projection& srcProj, const Projection& dstProj, int threads) {
@@ -459,11 +579,10 @@ Status checkInput(const Image& src, const Projection& srcProj) {
 }
 
 /// One level from an already reduced working map.
-Result<Image> blurFromWork(const Image& work, const Kernel& kernel, const Plan& plan, const Projection& dstProj,
-                           const BlurOptions& options, BlurStats* stats, const std::vector<double>* sourceFlux) {
-    auto workProj = makeProjection(Layout::LatLong, work.width, work.height);
-    if (!workProj) return workProj.status();
-    const auto corrected = workingKernel(kernel, plan.workHeight);
+Result<Image> blurFromWork(const Image& work, double prefilterVariance, const Kernel& kernel, const Plan& plan,
+                           const Projection& dstProj, const BlurOptions& options, BlurStats* stats,
+                           const std::vector<double>* sourceFlux) {
+    const auto corrected = workingKernel(kernel, prefilterVariance);
     const Kernel& applied = corrected ? *corrected : kernel;
     const double tail = options.tail > 0 ? options.tail : defaultTail(kernel);
     const double thetaMax = applied.truncationAngle(tail);
@@ -577,7 +696,7 @@ Result<Image> blur(const Image& src, const Projection& srcProj, const Kernel& ke
     auto work = reduceTo(src.hasAlpha() ? premultiplied(src) : src, srcProj, plan.workHeight, options.threads);
     if (!work) return work.status();
     const std::vector<double> sourceFlux = fluxOf(src, srcProj);
-    return blurFromWork(*work, kernel, plan, dstProj, options, stats, &sourceFlux);
+    return blurFromWork(*work, splatVariance(plan.workHeight), kernel, plan, dstProj, options, stats, &sourceFlux);
 }
 
 Result<std::vector<Image>> blurChain(const Image& src, const Projection& srcProj,
@@ -586,9 +705,13 @@ Result<std::vector<Image>> blurChain(const Image& src, const Projection& srcProj
     if (Status s = checkInput(src, srcProj); !s) return s;
     std::vector<Plan> plans;
     for (const auto& k : kernels) plans.push_back(planFor(*k, srcProj, dstProj, options));
-    // Reduced sources, finest first: each coarser one is reduced from the finest one made so
-    // far, which is much smaller than the source.
-    std::map<int, Image, std::greater<int>> reduced;
+    // Reduced sources by working height, shared by every level of that height; a coarser one
+    // is reduced from a much finer one when there is one (cheaper than from the input).
+    struct Reduced {
+        Image image;
+        double variance;  ///< prefilter variance per axis its reductions added
+    };
+    std::map<int, Reduced, std::greater<int>> reduced;
     const std::vector<double> sourceFlux = fluxOf(src, srcProj);
     Image premul;
     std::vector<Image> levels(kernels.size());
@@ -612,23 +735,27 @@ Result<std::vector<Image>> blurChain(const Image& src, const Projection& srcProj
             continue;
         }
         if (!reduced.count(plan.workHeight)) {
-            // The finest reduced map at least twice as fine serves as the source, else the input.
-            const Image* from = nullptr;
-            for (const auto& [h, img] : reduced)
-                if (h >= 2 * plan.workHeight) from = &img;
+            // The coarsest reduced map at least 4× as fine serves as the source (its own texels
+            // are then small against the new ones), else the input.
+            const Reduced* from = nullptr;
+            for (const auto& [h, red] : reduced)
+                if (h >= 4 * plan.workHeight) from = &red;
             Result<Image> r = Status::error("");
+            double variance = splatVariance(plan.workHeight);
             if (from) {
-                auto fromProj = makeProjection(Layout::LatLong, from->width, from->height);
+                auto fromProj = makeProjection(Layout::LatLong, from->image.width, from->image.height);
                 if (!fromProj) return fromProj.status();
-                r = reduceTo(*from, **fromProj, plan.workHeight, options.threads);
+                r = reduceTo(from->image, **fromProj, plan.workHeight, options.threads);
+                variance += from->variance;
             } else {
                 if (src.hasAlpha() && premul.empty()) premul = premultiplied(src);
                 r = reduceTo(src.hasAlpha() ? premul : src, srcProj, plan.workHeight, options.threads);
             }
             if (!r) return r.status();
-            reduced.emplace(plan.workHeight, std::move(*r));
+            reduced.emplace(plan.workHeight, Reduced{std::move(*r), variance});
         }
-        auto r = blurFromWork(reduced.at(plan.workHeight), *kernels[l], plan, dstProj, lo, st, &sourceFlux);
+        const Reduced& red = reduced.at(plan.workHeight);
+        auto r = blurFromWork(red.image, red.variance, *kernels[l], plan, dstProj, lo, st, &sourceFlux);
         if (!r) return r.status();
         levels[l] = std::move(*r);
     }
