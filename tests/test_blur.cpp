@@ -155,10 +155,11 @@ void spotTest(bool rimOnly);
 
 TEST(BlurShape, SingleBrightTexelSpreadsIntoTheKernel) { spotTest(false); }
 
-// KNOWN FAILURE (issue 4, reported): a single texel at the sphere map's rim (θ = 162°) blurs
-// into a profile 40 % of the peak away from the kernel over its footprint. Smooth maps are not
-// affected this much (rim band error 1e-2 in bench_blur), but a sun at the rim would be.
-// Run with --gtest_also_run_disabled_tests.
+// KNOWN FAILURE (issue 4, reported): a single texel at the sphere map's rim (θ = 162°) on a
+// 512² map matches at σ = 6° (2 % of the peak) but not at σ = 15°: texels right on the rim on
+// the spot's side (ρ > 0.999, 20° streaks) hold half the expected value (36 % of the peak).
+// Smooth maps are not affected (rim-band error 1e-4 in bench_blur). Run with
+// --gtest_also_run_disabled_tests.
 TEST(BlurShape, DISABLED_SingleBrightTexelAtTheSphereMapRim) { spotTest(true); }
 
 void spotTest(bool rimOnly) {
@@ -218,10 +219,23 @@ void spotTest(bool rimOnly) {
                 for (int x = 0; x < s.w; ++x) {
                     const double w = p->texelSolidAngle(x, y);
                     if (w <= 0) continue;
-                    const Vec3 d = p->pixelToDirExtended(Vec2(x + 0.5, y + 0.5));
-                    double expected = 0;
-                    for (const Vec3& q : footprint) expected += k->value(glm::dot(d, q));
-                    expected /= double(footprint.size()) * k->energy();
+                    // The output texel holds the mean over its own footprint too: where it is
+                    // longer than σ/4 (the sphere map's rim: 10° streaks at 175°), average the
+                    // expected profile over 8×8 sub-samples of it.
+                    const Vec3 c00 = p->pixelToDirExtended(Vec2(x, y)), c11 = p->pixelToDirExtended(Vec2(x + 1, y + 1));
+                    const Vec3 c10 = p->pixelToDirExtended(Vec2(x + 1, y)), c01 = p->pixelToDirExtended(Vec2(x, y + 1));
+                    const double extent = std::max(glm::length(c11 - c00), glm::length(c10 - c01));
+                    const int n = extent > 0.25 * k->coreSigma() ? 8 : 1;
+                    double expected = 0, wSum = 0;
+                    for (int j = 0; j < n; ++j)
+                        for (int i = 0; i < n; ++i) {
+                            const auto d = n == 1 ? std::optional<Vec3>(p->pixelToDirExtended(Vec2(x + 0.5, y + 0.5)))
+                                                  : p->pixelToDir(Vec2(x + (i + 0.5) / n, y + (j + 0.5) / n));
+                            if (!d) continue;
+                            for (const Vec3& q : footprint) expected += k->value(glm::dot(*d, q));
+                            wSum += double(footprint.size());
+                        }
+                    expected /= wSum * k->energy();
                     worst = std::max(worst, std::abs(out->at(x, y)[0] - expected));
                     total += w * out->at(x, y)[0];
                 }
