@@ -39,6 +39,21 @@ Vec3 decode(const float* v) {
     return safeNormalize(Vec3((v[0] - 0.5) / 0.45, (v[1] - 0.5) / 0.45, -(v[2] - 0.5) / 0.45));
 }
 
+// POV-Ray's camera basis for `look_at` (right = sky × direction, up = direction × right), and a
+// world direction (POV coordinates) in the project's camera frame: (d·right, d·up, −d·direction).
+struct PovCamera {
+    Vec3 right, up, dir;
+    explicit PovCamera(const Vec3& lookDir) {
+        dir = glm::normalize(lookDir);
+        right = glm::normalize(glm::cross(Vec3(0, 1, 0), dir));
+        up = glm::cross(dir, right);
+    }
+    Vec3 toCamera(const Vec3& w) const { return Vec3(glm::dot(w, right), glm::dot(w, up), -glm::dot(w, dir)); }
+    Vec3 decode(const float* v) const {
+        return safeNormalize(toCamera(Vec3((v[0] - 0.5) / 0.45, (v[1] - 0.5) / 0.45, (v[2] - 0.5) / 0.45)));
+    }
+};
+
 double percentile(std::vector<double> v, double q) {
     if (v.empty()) return 0;
     const size_t i = std::min(v.size() - 1, size_t(q * double(v.size())));
@@ -53,7 +68,8 @@ struct DirErrors {
 
 // Crops the direction render with `ball` to a latlong and compares each texel's value with the
 // texel's own direction, over directions within 150° of +z.
-DirErrors latlongDirectionErrors(const Image& render, const MirrorBallPhoto& ball, Filter filter, int height) {
+DirErrors latlongDirectionErrors(const Image& render, const MirrorBallPhoto& ball, Filter filter, int height,
+                                 const PovCamera& pov = PovCamera(Vec3(0, 0, 1))) {
     auto ll = makeProjection(Layout::LatLong, 2 * height, height);
     ResampleOptions ro;
     ro.filter = filter;
@@ -65,11 +81,12 @@ DirErrors latlongDirectionErrors(const Image& render, const MirrorBallPhoto& bal
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < 2 * height; ++x) {
             const Vec3 d = *(*ll)->pixelToDir(Vec2(x + 0.5, y + 0.5));
-            const double theta = angleBetween(d, Vec3(0, 0, 1));
+            // θ from the direction the ball's centre reflects (+z on the axis).
+            const double theta = angleBetween(d, ball.towardCamera());
             if (theta > 150 * kDeg) continue;
             const float* v = out->at(x, y);
             if (out->channels == 4 && v[3] < 1.0f) continue;
-            err.push_back(angleBetween(decode(v), d) / kDeg);
+            err.push_back(angleBetween(pov.decode(v), d) / kDeg);
             // DESIGN.md §4: the orthographic model is off by about ρ·β, ρ = sin(θ/2) the
             // normalised image radius where direction θ appears.
             predicted.push_back(std::sin(0.5 * theta) * beta / kDeg);
@@ -176,6 +193,55 @@ TEST(CropRender, LatlongDirectionErrorsWithTheDetectedCircle) {
     // 2ρ/sqrt(1−ρ²)·δρ, 0.4° at ρ = 0.9.
     EXPECT_LT(e.medianDeg, 0.5);
     EXPECT_LT(e.p95Deg, 2.0);
+}
+
+TEST(CropRender, OffAxisBallThroughTheEllipse) {
+    // data/renders/direction_offaxis_fov50.exr and venice_offaxis_fov50.jpg (the Venice
+    // environment, sRGB JPEG q92): direction_ball.pov / mirror_ball.pov with FOV=50 DIST=6
+    // LX=1.0 LY=-0.6: the camera looks 11.0° beside the ball (β = 9.59°, f = 549.0 px).
+    auto photo = readImage(kOwn + "venice_offaxis_fov50.jpg");
+    auto dirs = readImage(kOwn + "direction_offaxis_fov50.exr");
+    ASSERT_TRUE(photo.ok() && dirs.ok());
+    const PovCamera pov(Vec3(1.0, -0.6, 6.0));
+    const PinholeCamera cam{256.0 / std::tan(25 * kDeg), Vec2(256, 256)};
+    const BallCone truth{safeNormalize(pov.toCamera(Vec3(0, 0, 6))), std::asin(1.0 / 6)};
+    const BallOutline trueOutline = outlineFromCone(truth, cam);
+    DetectOptions eo;
+    eo.ellipse = true;
+    auto ell = detectBall(photo->image, eo);
+    auto circ = detectBall(photo->image);
+    ASSERT_TRUE(ell.ok() && circ.ok());
+    std::printf("off-axis silhouette: true centre (%.2f, %.2f) axes %.2f/%.2f; ellipse (%.2f, %.2f) %.2f/%.2f conf %.2f; circle r %.2f\n",
+                trueOutline.center.x, trueOutline.center.y, trueOutline.semiMajor, trueOutline.semiMinor,
+                ell->outline.center.x, ell->outline.center.y, ell->outline.semiMajor, ell->outline.semiMinor, ell->confidence,
+                circ->outline.meanRadius());
+    EXPECT_GT(ell->confidence, 0.8);
+    // Same edge bias as on the axis (0.4–0.7 px, see DetectsTheSilhouette).
+    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.8);
+    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.8);
+    const auto coneE = coneFromOutline(ell->outline, cam), coneC = coneFromOutline(circ->outline, cam);
+    ASSERT_TRUE(coneE && coneC);
+    std::printf("  cone: true axis off %.3f°, k %.4f; from ellipse off %.3f° k %.4f; from circle off %.3f° k %.4f\n",
+                angleBetween(truth.axis, Vec3(0, 0, -1)) / kDeg, truth.distance(), angleBetween(coneE->axis, truth.axis) / kDeg,
+                coneE->distance(), angleBetween(coneC->axis, truth.axis) / kDeg, coneC->distance());
+    const auto exact = MirrorBallPhoto::perspective(512, 512, cam, truth);
+    const DirErrors et = latlongDirectionErrors(dirs->image, exact, Filter::Area, 150, pov);
+    const DirErrors ee = latlongDirectionErrors(dirs->image, MirrorBallPhoto::perspective(512, 512, cam, *coneE), Filter::Area, 150, pov);
+    const DirErrors ec = latlongDirectionErrors(dirs->image, MirrorBallPhoto::perspective(512, 512, cam, *coneC), Filter::Area, 150, pov);
+    const DirErrors eo2 = latlongDirectionErrors(dirs->image, MirrorBallPhoto::orthographic(512, 512, circ->outline.center, circ->outline.meanRadius()),
+                                                 Filter::Area, 150, pov);
+    std::printf("  latlong 300×150 within 150°: true cone median %.4f° p95 %.4f°; ellipse %.4f°/%.4f°; circle %.4f°/%.4f°; "
+                "orthographic %.3f°/%.3f°\n",
+                et.medianDeg, et.p95Deg, ee.medianDeg, ee.p95Deg, ec.medianDeg, ec.p95Deg, eo2.medianDeg, eo2.p95Deg);
+    // The exact model with the true cone meets the targets off the axis too.
+    EXPECT_LT(et.medianDeg, 0.1);
+    EXPECT_LT(et.p95Deg, 0.3);
+    // Detected outlines: bounded by what the edge bias allows (measured below 0.6° median).
+    EXPECT_LT(ee.medianDeg, 0.8);
+    // The cone from the ellipse beats the cone from a circle (measured 0.43° vs 1.59° median).
+    EXPECT_LT(ee.medianDeg, ec.medianDeg);
+    EXPECT_LT(eo2.medianDeg, 20.0);
+    EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);
 }
 
 TEST(CropRender, RealEnvironmentsMatchTheSourceBetterThanOrthographic) {

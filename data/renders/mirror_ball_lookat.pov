@@ -1,0 +1,35 @@
+// ../../../shared/data/renders/mirror_ball.pov with look_at <LX, LY, 0> (camera beside the ball) for
+// venice_offaxis_fov50.jpg: env.hdr = polyhaven_venice.hdr, FOV=50 DIST=6 LX=1.0 LY=-0.6, then
+// oiiotool out.exr --colorconvert linear sRGB --compression jpeg:92 -o venice_offaxis_fov50.jpg
+// Perfect mirror sphere (analytic, radius 1) inside a latlong HDR environment.
+// Environment: a latlong Radiance file named env.hdr in the working directory
+// (POV-Ray's I/O restrictions only allow files in/below the current directory).
+// Render:  povray +Ipovray_mirror_ball.pov +Oout.exr +FE +W512 +H512 +AM2 +A0.0 +R4 -D
+// Optional: Declare=FOV=30 Declare=DIST=5 (horizontal FOV in degrees, camera distance)
+// POV-Ray is left-handed, y up: camera at <0,0,-DIST> looking +z; this is the same
+// physical layout as the Blender script (Blender x = pov x, Blender y = pov z, Blender z = pov y).
+#version 3.7;
+global_settings { assumed_gamma 1.0 max_trace_level 8 }
+#ifndef (FOV) #declare FOV = 30; #end
+#ifndef (DIST) #declare DIST = 5; #end
+#ifndef (LX) #declare LX = 0; #end
+#ifndef (LY) #declare LY = 0; #end
+camera {
+  perspective
+  location <0, 0, -DIST>
+  look_at  <LX, LY, 0>
+  right x*image_width/image_height
+  angle FOV                     // horizontal field of view, degrees
+}
+sky_sphere {
+  pigment {
+    image_map { hdr "env.hdr" gamma 1.0 map_type 1 interpolate 2 }
+    scale <-1, 1, 1>   // mirror x: makes the lookup match blender_mirror_ball.py /
+                       // ref_mirror_ball.py (image centre = +x, pov +z at u=0.25, top row = +y)
+  }
+}
+sphere {
+  <0, 0, 0>, 1
+  pigment { rgb 0 }
+  finish { emission 0 ambient 0 diffuse 0 specular 0 phong 0 reflection { 1 } }
+}
