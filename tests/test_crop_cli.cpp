@@ -97,6 +97,20 @@ TEST(CropCli, GivenCircleOtherLayoutsAndOrthographicWarning) {
     EXPECT_NE(r.err.find("β at the rim"), std::string::npos) << r.err;
 }
 
+TEST(CropCli, TwoViewsFuseWithoutABlindCone) {
+    const std::string dir = std::string(SPHMAP_SOURCE_DIR) + "/data/renders/";
+    const RunResult r = run("crop " + dir + "venice_view0_fov30.jpg " + dir + "venice_view90_fov30.jpg -o " + tmp("fused.exr") +
+                            " --hfov 30 --rotate-2 90,0,0 --json --quiet");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(jsonNumber(r.out, "uncovered_texels"), 0.0) << r.out;
+    auto img = readImage(tmp("fused.exr"));
+    ASSERT_TRUE(img.ok());
+    ASSERT_EQ(img->image.channels, 4);
+    // Straight behind the first camera's ball (−z, the latlong's left edge) is seen by the second.
+    EXPECT_EQ(img->image.at(0, img->image.height / 2)[3], 1.0f);
+    EXPECT_EQ(run("crop " + dir + "venice_view0_fov30.jpg -o " + tmp("f1.exr") + " --hfov 30 --rotate-2 90,0,0").code, 2);
+}
+
 TEST(CropCli, BadInputGivesClearErrors) {
     RunResult r = run("crop " + kRender + " -o " + tmp("x.exr") + " --circle 256,abc,195");
     EXPECT_EQ(r.code, 2);

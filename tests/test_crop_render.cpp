@@ -244,6 +244,61 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
     EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);
 }
 
+// The source latlong rolled so that it is what the on-axis camera's ball shows (README rule).
+Image rolledSource(const std::string& source) {
+    auto src = readImage(kShared + source);
+    EXPECT_TRUE(src.ok());
+    const Image& s = src->image;
+    Image expected(s.width, s.height, 3);
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x)
+            for (int c = 0; c < 3; ++c) expected.at(x, y)[c] = s.at((x + s.width / 4) % s.width, y)[c];
+    return expected;
+}
+
+Image rgbOnly(const Image& in) {
+    Image out(in.width, in.height, 3);
+    for (size_t p = 0; p < in.pixelCount(); ++p)
+        for (int c = 0; c < 3; ++c) out.pixels[p * 3 + size_t(c)] = in.pixels[p * size_t(in.channels) + size_t(c)];
+    return out;
+}
+
+TEST(CropRender, TwoViewsNinetyDegreesApartFuse) {
+    // data/renders/venice_view{0,90}_fov30.jpg: the Venice ball seen from the standard camera and
+    // from one turned 90° about the ball (+y); sRGB JPEGs of the POV-Ray renders.
+    auto a = readImage(kOwn + "venice_view0_fov30.jpg");
+    auto b = readImage(kOwn + "venice_view90_fov30.jpg");
+    ASSERT_TRUE(a.ok() && b.ok());
+    auto da = detectBall(a->image), db = detectBall(b->image);
+    ASSERT_TRUE(da.ok() && db.ok());
+    const auto ballA = MirrorBallPhoto::perspective(512, 512, trueCamera(), *coneFromOutline(da->outline, trueCamera()));
+    const auto ballB = MirrorBallPhoto::perspective(512, 512, trueCamera(), *coneFromOutline(db->outline, trueCamera()));
+    // Camera 2 sits at +x of the ball looking toward −x: its frame is the first one turned +90° about +y.
+    const Mat3 worldFromB = rotationFromYawPitchRoll(90, 0, 0);
+    auto ll = makeProjection(Layout::LatLong, 612, 306);
+    ResampleOptions ro;
+    FuseStats fs;
+    auto fused = fuseViews({BallView{&a->image, &ballA, Mat3(1.0)}, BallView{&b->image, &ballB, worldFromB}}, **ll, ro, &fs);
+    auto onlyA = fuseViews({BallView{&a->image, &ballA, Mat3(1.0)}}, **ll, ro);
+    auto onlyB = fuseViews({BallView{&b->image, &ballB, worldFromB}}, **ll, ro);
+    ASSERT_TRUE(fused.ok() && onlyA.ok() && onlyB.ok()) << fused.message();
+    Image expected = rolledSource("../hdri/polyhaven_venice.hdr");
+    // The views are 8-bit: compare with the source clipped as the JPEGs clip it.
+    for (auto& v : expected.pixels) v = std::min(v, 1.0f);
+    auto expProj = makeProjection(Layout::LatLong, expected.width, expected.height);
+    CompareOptions co;
+    co.useAlpha = false;  // the whole sphere: what a view did not see counts as black
+    const auto ef = compareMaps(rgbOnly(*fused), **ll, expected, **expProj, co);
+    const auto ea = compareMaps(rgbOnly(*onlyA), **ll, expected, **expProj, co);
+    const auto eb = compareMaps(rgbOnly(*onlyB), **ll, expected, **expProj, co);
+    std::printf("two views: whole-sphere relative RMSE fused %.4f, view 0 alone %.4f, view 90 alone %.4f; rim band %.4f / %.4f / "
+                "%.4f; uncovered texels %zu\n",
+                ef.all.relRmse, ea.all.relRmse, eb.all.relRmse, ef.rim.relRmse, ea.rim.relRmse, eb.rim.relRmse, fs.uncovered);
+    EXPECT_EQ(fs.uncovered, 0u);  // no blind cone left
+    EXPECT_LT(ef.all.relRmse, ea.all.relRmse);
+    EXPECT_LT(ef.all.relRmse, eb.all.relRmse);
+}
+
 TEST(CropRender, RealEnvironmentsMatchTheSourceBetterThanOrthographic) {
     for (const auto& [render, source] : {std::pair<std::string, std::string>{"venice_persp_povray.exr", "../hdri/polyhaven_venice.hdr"},
                                          {"kerner_persp_povray.exr", "../openexr/KernerEnvLatLong.exr"}}) {

@@ -25,7 +25,7 @@ constexpr double kFullFrameDiagonalMm = 43.2666;
 struct CropArgs {
     std::vector<std::string> inputs;
     std::string output, to = "latlong", size, filter = "bilinear", rotate, circle, ellipse, fit = "circle";
-    std::string debugOverlay, principalPoint, times;
+    std::string debugOverlay, principalPoint, times, rotate2;
     double hfovDeg = 0, focalPx = 0, focalMm = 0, sensorMm = 0, distance = 0, ballDiameter = 0;
     double minConfidence = 0.5;
     bool orthographic = false, json = false, align = false;
@@ -108,6 +108,68 @@ LoadedImage loadPhotos(const CropArgs& a, const std::string& cmd) {
     return first;
 }
 
+// Two photos of one ball, the second camera turned by --rotate-2 against the first: each view
+// found and modelled on its own, then fused (fuseViews) into the first camera's frame.
+int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation, const std::optional<glm::ivec2>& size) {
+    const std::string cmd = "crop";
+    if (a.inputs.size() != 2) throw UsageError("--rotate-2 fuses exactly two photos, got " + std::to_string(a.inputs.size()));
+    if (!a.circle.empty() || !a.ellipse.empty()) throw UsageError("--circle/--ellipse apply to one photo; fusion detects each ball");
+    if (a.orthographic || a.distance > 0) throw UsageError("fusion needs the focal length: --hfov, --focal-px or --focal-mm/--sensor-mm");
+    const auto r2 = parseTriple(a.rotate2);
+    if (!r2) throw UsageError("--rotate-2: expected yaw,pitch,roll in degrees, got '" + a.rotate2 + "'");
+    std::vector<LoadedImage> photos;
+    std::vector<MirrorBallPhoto> balls;
+    std::ostringstream json;
+    json << "{\"views\": [";
+    for (size_t i = 0; i < 2; ++i) {
+        photos.push_back(loadInput(a.inputs[i], a.in, cmd));
+        const Image& img = photos.back().image;
+        DetectOptions dopt;
+        dopt.ellipse = a.fit == "ellipse";
+        dopt.reporter = makeReporter(cmd);
+        auto det = detectBall(img, dopt);
+        if (!det) throw RuntimeError(det.message() + " (" + a.inputs[i] + ")");
+        if (det->confidence < a.minConfidence)
+            throw RuntimeError("not sure where the ball is (confidence " + num(det->confidence, 2) + ") (" + a.inputs[i] +
+                               "); crop the photos one by one with --circle and --debug-overlay");
+        PinholeCamera cam{0, Vec2(0.5 * img.width, 0.5 * img.height)};
+        if (a.hfovDeg > 0) cam.focalPx = 0.5 * img.width / std::tan(0.5 * a.hfovDeg * kDeg);
+        else if (a.focalPx > 0) cam.focalPx = a.focalPx;
+        else if (a.focalMm > 0) cam.focalPx = a.focalMm / a.sensorMm * img.width;
+        else if (photos.back().info.focalLength35mm && *photos.back().info.focalLength35mm > 0)
+            cam.focalPx = *photos.back().info.focalLength35mm / kFullFrameDiagonalMm * std::hypot(double(img.width), double(img.height));
+        else throw UsageError("fusion needs the focal length (--hfov, --focal-px, --focal-mm/--sensor-mm or EXIF) (" + a.inputs[i] + ")");
+        auto cone = coneFromOutline(det->outline, cam);
+        if (!cone) throw RuntimeError("the outline and focal length give no cone (" + a.inputs[i] + ")");
+        balls.push_back(MirrorBallPhoto::perspective(img.width, img.height, cam, *cone));
+        json << (i ? ", " : "") << "{\"input\": " << jsonString(a.inputs[i]) << ", \"center\": [" << num(det->outline.center.x) << ", "
+             << num(det->outline.center.y) << "], \"radius\": " << num(det->outline.meanRadius()) << ", \"confidence\": "
+             << num(det->confidence, 3) << "}";
+    }
+    const double R = std::max(balls[0].outline().meanRadius(), balls[1].outline().meanRadius());
+    const int n = std::max(8, int(std::lround(2 * R)));
+    const glm::ivec2 outSize = size ? *size : matchingSize(Layout::Sphere, n, n, to);
+    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    if (!dstProj) throw UsageError("--size: " + dstProj.message());
+    ResampleOptions ro;
+    ro.filter = filter;
+    ro.sourceFromDest = glm::transpose(rotation);
+    ro.threads = globals().threads;
+    ro.reporter = makeReporter(cmd);
+    FuseStats fs;
+    const Mat3 worldFromSecond = rotationFromYawPitchRoll(r2->x, r2->y, r2->z);
+    auto fused = fuseViews({BallView{&photos[0].image, &balls[0], Mat3(1.0)}, BallView{&photos[1].image, &balls[1], worldFromSecond}},
+                           **dstProj, ro, &fs);
+    if (!fused) throw RuntimeError(fused.message());
+    writeOutput(a.output, *fused, to, a.out, a.inputs, cmd);
+    note(cmd, "fused 2 views → " + std::string(layoutName(to)) + " " + std::to_string(outSize.x) + "×" + std::to_string(outSize.y) +
+                  ", " + std::to_string(fs.uncovered) + " texels seen by neither → " + a.output);
+    json << "], \"uncovered_texels\": " << fs.uncovered << ", \"output\": {\"path\": " << jsonString(a.output)
+         << ", \"width\": " << outSize.x << ", \"height\": " << outSize.y << "}}";
+    if (a.json) std::cout << json.str() << std::endl;
+    return kExitOk;
+}
+
 int runCrop(const CropArgs& a) {
     const std::string cmd = "crop";
     const Layout to = layoutOption(a.to, "--to");
@@ -137,6 +199,7 @@ int runCrop(const CropArgs& a) {
     if (a.fit != "circle" && a.fit != "ellipse") throw UsageError("--fit: expected circle or ellipse, got '" + a.fit + "'");
     if (a.inputs.size() > 1 && !a.times.empty()) parseList(a.times, "--times", a.inputs.size());
 
+    if (!a.rotate2.empty()) return runFusion(a, to, filter, rotation, size);
     const auto t0 = std::chrono::steady_clock::now();
     LoadedImage loaded = loadPhotos(a, cmd);
     const Image& photo = loaded.image;
@@ -328,6 +391,8 @@ std::function<int()> setupCrop(CLI::App& app) {
     app.add_option("--principal-point", a->principalPoint, "Principal point x,y in pixels (default: the image centre)");
     app.add_flag("--orthographic", a->orthographic, "Use the orthographic (sphere-map) model even when the focal length is known");
     app.add_flag("--json", a->json, "Print the fitted ball, camera, blind cone and sampling figures as one JSON object on stdout");
+    app.add_option("--rotate-2", a->rotate2,
+                   "Fuse two photos of one ball: the second camera's rotation yaw,pitch,roll (degrees) against the first");
     app.add_option("--times", a->times, "Exposure times t1,t2,... in seconds for brackets (default: EXIF)");
     app.add_flag("--align", a->align, "Align shifted brackets (OpenCV median-threshold bitmaps) before merging");
     addInputOptions(app, a->in);
@@ -338,7 +403,8 @@ Examples:
   sphmap crop ball.jpg -o probe.exr --hfov 40                     (latlong, size from the ball's radius)
   sphmap crop ball.jpg -o probe.exr --to cube --focal-mm 50 --sensor-mm 36 --json
   sphmap crop ball.jpg -o probe.exr --circle 1210,980,620 --debug-overlay check.png
-  sphmap crop b1.jpg b2.jpg b3.jpg -o probe.exr --times 0.01,0.04,0.16 --hfov 30   (brackets: merge, then crop))");
+  sphmap crop b1.jpg b2.jpg b3.jpg -o probe.exr --times 0.01,0.04,0.16 --hfov 30   (brackets: merge, then crop)
+  sphmap crop front.jpg side.jpg -o probe.exr --hfov 30 --rotate-2 90,0,0     (two views 90° apart: no blind cone))");
     return [a] { return runCrop(*a); };
 }
 

@@ -1,6 +1,7 @@
-// ../../../shared/data/renders/mirror_ball.pov with look_at <LX, LY, 0> (camera beside the ball) for
-// venice_offaxis_fov50.jpg: env.hdr = polyhaven_venice.hdr, FOV=50 DIST=6 LX=1.0 LY=-0.6, then
-// oiiotool out.exr --colorconvert linear sRGB --compression jpeg:92 -o venice_offaxis_fov50.jpg
+// ../../../shared/data/renders/mirror_ball.pov with look_at <LX, LY, 0> (camera beside the ball) and the
+// camera turned YAW degrees about the ball (+y). venice_offaxis_fov50.jpg: env.hdr =
+// polyhaven_venice.hdr, FOV=50 DIST=6 LX=1.0 LY=-0.6; venice_view{0,90}_fov30.jpg: FOV=30 DIST=5
+// YAW=0 / 90. Then: oiiotool out.exr --colorconvert linear sRGB --compression jpeg:92 (95 for the views).
 // Perfect mirror sphere (analytic, radius 1) inside a latlong HDR environment.
 // Environment: a latlong Radiance file named env.hdr in the working directory
 // (POV-Ray's I/O restrictions only allow files in/below the current directory).
@@ -13,10 +14,11 @@ global_settings { assumed_gamma 1.0 max_trace_level 8 }
 #ifndef (FOV) #declare FOV = 30; #end
 #ifndef (DIST) #declare DIST = 5; #end
 #ifndef (LX) #declare LX = 0; #end
+#ifndef (YAW) #declare YAW = 0; #end
 #ifndef (LY) #declare LY = 0; #end
 camera {
   perspective
-  location <0, 0, -DIST>
+  location <DIST * sin(radians(YAW)), 0, -DIST * cos(radians(YAW))>
   look_at  <LX, LY, 0>
   right x*image_width/image_height
   angle FOV                     // horizontal field of view, degrees

@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "sphmap/image.h"
 #include "sphmap/projection.h"
+#include "sphmap/resample.h"
 
 namespace sphmap {
 
@@ -115,6 +117,28 @@ private:
     std::vector<double> table_;
     double thetaStep_ = 1;
 };
+
+/// One photo of the ball for fusion: its pixels, its model, and how its camera sits in the
+/// common (world) frame.
+struct BallView {
+    const Image* photo = nullptr;
+    const MirrorBallPhoto* ball = nullptr;
+    Mat3 worldFromCamera = Mat3(1.0);
+};
+
+/// What fusion did.
+struct FuseStats {
+    size_t uncovered = 0;  ///< destination texels no view saw (alpha 0)
+};
+
+/// Fuses several photos of one ball into `dst` (in the world frame): each view is resampled
+/// (with `options`' filter and threads; its rotation and alpha are set here) and the views are
+/// blended with weight cos⁴(θ/2)·alpha, θ the angle from the view's front (the direction its
+/// ball's centre reflects). The weight falls as the sphere map's anisotropy 1/cos²(θ/2) grows,
+/// smoothly, and is 0 in each blind cone, so views 90° apart cover each other's blind cones and
+/// the photographer. The result has alpha (0 where no view saw).
+Result<Image> fuseViews(const std::vector<BallView>& views, const Projection& dst, const ResampleOptions& options = {},
+                        FuseStats* stats = nullptr);
 
 /// Solves the mirror-point problem for a ball at distance k (ball radii) and a reflected
 /// direction at angle θ from e1 (the direction from the ball's centre toward the camera): the
