@@ -170,11 +170,18 @@ int runBlur(const BlurArgs& a) {
         note(cmd, line);
         if (s.negativeClamped) warn(cmd, std::to_string(s.negativeClamped) + " bicubic undershoots below 0 clamped to 0");
     }
+    // The tier of the levels that were computed (level 0 of a chain is usually a copy).
+    std::string methodUsed = stats.empty() ? "?" : stats.front().tier;
+    for (const auto& s : stats)
+        if (s.tier != "copy") {
+            methodUsed = std::string(blurMethodName(options.method)) + " → " + s.tier;
+            break;
+        }
     char line[256];
     std::snprintf(line, sizeof line, "%s %d×%d → %s %d×%d, %zu level%s, method %s, %.3f s",
                   std::string(layoutName(from)).c_str(), loaded.image.width, loaded.image.height,
                   std::string(layoutName(to)).c_str(), outSize.x, outSize.y, levels->size(), levels->size() == 1 ? "" : "s",
-                  stats.empty() ? "?" : stats.front().tier.c_str(), seconds);
+                  methodUsed.c_str(), seconds);
     note(cmd, line);
     return kExitOk;
 }
