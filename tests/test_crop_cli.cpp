@@ -125,6 +125,7 @@ TEST(CropCli, BadInputGivesClearErrors) {
     EXPECT_NE(r.code, 0);  // never overwrite the input
     // A photo without a ball: refuse rather than unwrap a wrong circle.
     const std::string flat = tmp("flat.exr");
+    std::filesystem::remove(tmp("flat_ll.exr"));
     ASSERT_TRUE(writeImage(flat, Image(300, 200, 3, 0.25f)).ok());
     r = run("crop " + flat + " -o " + tmp("flat_ll.exr") + " --hfov 40");
     EXPECT_EQ(r.code, 1);
@@ -175,6 +176,7 @@ TEST(CropCli, MergeBracketsAndCatchAShift) {
     }
     std::sort(rel.begin(), rel.end());
     EXPECT_LT(rel[rel.size() / 2], 0.01);
+    std::filesystem::remove(tmp("merged_s.exr"));  // left by an earlier run's --align step
     r = run("merge" + shifted + " -o " + tmp("merged_s.exr") + " --times 0.25,1,4");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("misaligned"), std::string::npos) << r.err;
