@@ -79,8 +79,9 @@ TEST(BlurClosedForm, AutoAndExactOnSphereMapAndLatLong) {
             const bool runExact = s > 2 || longTests();
             const double eExact = runExact ? closedFormError(reference, *p, input, s, BlurMethod::Exact) : 0.0;
             const double eImage = s <= 16 || longTests() ? closedFormError(reference, *p, input, s, BlurMethod::Image) : 1.0;
-            std::printf("[ closed form ] %-18s σ=%4.0f°  auto %.3e  exact %.3e  image (lecture) %.3e\n", m.name, s, eAuto, eExact,
-                        eImage);
+            std::printf("[ closed form ] %-18s σ=%4.0f°  auto %.3e  exact %s  image (lecture) %s\n", m.name, s, eAuto,
+                        runExact ? std::to_string(eExact).c_str() : "(long runs)",
+                        eImage < 1.0 ? std::to_string(eImage).c_str() : "(long runs)");
             std::fflush(stdout);
             EXPECT_LT(eAuto, 0.005);   // the target for auto: 0.5 %
             EXPECT_LT(eExact, 0.002);  // and for exact: 0.2 %

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "command.h"
@@ -11,9 +12,13 @@
 namespace sphmap::cli {
 namespace {
 
+constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+bool given(double v) { return !std::isnan(v); }
+
 struct BlurArgs {
     std::string input, output, to, from, size, method = "auto", sigma, sigmas;
-    double imageSigma = 0, kappa = 0, phong = 0, blinn = 0, ggx = 0, maxError = 0.005, tail = 0;
+    // NaN = not given (so that --phong 0 or --phong -5 is an error, not an absent option).
+    double imageSigma = kUnset, kappa = kUnset, phong = kUnset, blinn = kUnset, ggx = kUnset, maxError = 0.005, tail = 0;
     bool irradiance = false;
     int levels = 0;
     InputOptions in;
@@ -58,25 +63,25 @@ std::unique_ptr<Kernel> sigmaKernel(const std::string& text, const std::string& 
 
 /// The kernels the options ask for, one per level.
 std::vector<std::unique_ptr<Kernel>> kernelsFrom(const BlurArgs& a, BlurOptions& options) {
-    std::vector<std::string> given;
-    if (a.imageSigma > 0) given.push_back("--image-sigma");
-    if (!a.sigma.empty()) given.push_back("--sigma");
-    if (a.kappa > 0) given.push_back("--kappa");
-    if (a.phong > 0) given.push_back("--phong");
-    if (a.blinn > 0) given.push_back("--blinn");
-    if (a.ggx > 0) given.push_back("--ggx");
-    if (a.irradiance) given.push_back("--irradiance");
-    if (!a.sigmas.empty()) given.push_back("--sigmas");
-    if (a.levels > 0) given.push_back("--levels");
-    if (given.size() != 1) {
-        std::string list;
-        for (const auto& g : given) list += (list.empty() ? "" : ", ") + g;
-        throw UsageError(given.empty() ? std::string("give one kernel: --sigma DEG, --kappa K, --phong N, --blinn N, --ggx ALPHA, "
+    std::vector<std::string> list;
+    if (given(a.imageSigma)) list.push_back("--image-sigma");
+    if (!a.sigma.empty()) list.push_back("--sigma");
+    if (given(a.kappa)) list.push_back("--kappa");
+    if (given(a.phong)) list.push_back("--phong");
+    if (given(a.blinn)) list.push_back("--blinn");
+    if (given(a.ggx)) list.push_back("--ggx");
+    if (a.irradiance) list.push_back("--irradiance");
+    if (!a.sigmas.empty()) list.push_back("--sigmas");
+    if (a.levels != 0) list.push_back("--levels");
+    if (list.size() != 1) {
+        std::string names;
+        for (const auto& g : list) names += (names.empty() ? "" : ", ") + g;
+        throw UsageError(list.empty() ? std::string("give one kernel: --sigma DEG, --kappa K, --phong N, --blinn N, --ggx ALPHA, "
                                                      "--irradiance, --image-sigma PX, or a chain: --levels N, --sigmas a,b,c")
-                                       : "give one kernel or chain, not " + list);
+                                       : "give one kernel or chain, not " + names);
     }
     std::vector<std::unique_ptr<Kernel>> kernels;
-    if (a.imageSigma > 0) {
+    if (given(a.imageSigma)) {
         positive(a.imageSigma, "--image-sigma", "a positive number of pixels");
         options.method = BlurMethod::Image;
         options.imageSigmaPx = a.imageSigma;
@@ -84,14 +89,14 @@ std::vector<std::unique_ptr<Kernel>> kernelsFrom(const BlurArgs& a, BlurOptions&
         kernels.push_back(makeGaussianKernel(1.0));
     } else if (!a.sigma.empty()) {
         kernels.push_back(sigmaKernel(a.sigma, "--sigma"));
-    } else if (a.kappa > 0) {
+    } else if (given(a.kappa)) {
         kernels.push_back(makeGaussianKernel(positive(a.kappa, "--kappa", "a positive concentration")));
-    } else if (a.phong > 0) {
+    } else if (given(a.phong)) {
         kernels.push_back(makePhongKernel(positive(a.phong, "--phong", "a positive exponent")));
-    } else if (a.blinn > 0) {
+    } else if (given(a.blinn)) {
         kernels.push_back(makeBlinnKernel(positive(a.blinn, "--blinn", "a positive exponent")));
-    } else if (a.ggx > 0) {
-        if (!(a.ggx <= 1.0)) throw UsageError("--ggx: expected a roughness α in (0, 1], got " + std::to_string(a.ggx));
+    } else if (given(a.ggx)) {
+        if (!(a.ggx > 0 && a.ggx <= 1.0)) throw UsageError("--ggx: expected a roughness α in (0, 1], got " + std::to_string(a.ggx));
         kernels.push_back(makeGgxKernel(a.ggx));
     } else if (a.irradiance) {
         kernels.push_back(makeCosineKernel());
