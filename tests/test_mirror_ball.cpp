@@ -167,7 +167,7 @@ TEST(MirrorBall, SilhouetteIsTheConesEllipse) {
     EXPECT_EQ(disagree, 0);
 }
 
-TEST(MirrorBall, FixedPointDivergesForCloseUpsBracketedRootDoesNot) {
+TEST(MirrorBall, FixedPointFailsForCloseUpsBracketedRootDoesNot) {
     // The law of reflection in the plane, independently of both solvers: at normal angle a the
     // reflected direction of the ray from the camera at distance k is at angle θ(a).
     const auto thetaOf = [](double k, double a) {
