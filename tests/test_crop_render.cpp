@@ -238,7 +238,7 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
     EXPECT_LT(et.p95Deg, 0.3);
     // Detected outlines: bounded by what the edge bias allows (measured below 0.6° median).
     EXPECT_LT(ee.medianDeg, 0.8);
-    // The cone from the ellipse beats the cone from a circle (measured 0.43° vs 1.59° median).
+    // The cone from the ellipse beats the cone from a circle (measured 0.37° vs 1.59° median).
     EXPECT_LT(ee.medianDeg, ec.medianDeg);
     EXPECT_LT(eo2.medianDeg, 20.0);
     EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);

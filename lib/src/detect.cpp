@@ -508,7 +508,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     // ---- full-resolution refinement, sub-pixel edge points
     const BallOutline start = scaled(best.outline, 1.0 / s);
     const double R = start.meanRadius();
-    const double sigma = std::max(0.7, 0.6 / s);   // edge blur of the reduction, at full res
+    const double sigma = std::max(0.5, 0.6 / s);   // edge blur of the reduction, at full res
     const double step = std::clamp(sigma / 4, 0.1, 1.0);
     const double tol = std::max(1.0, 0.004 * R);    // inlier distance for the confidence: 0.4 % of R
     const double w0 = 3.0 / s + 3 * sigma;
