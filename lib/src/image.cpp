@@ -52,15 +52,20 @@ size_t fixBadPixels(Image& image, BadPixelPolicy policy) {
         return bad.size();
     }
     // Fill: mean of the finite values of the same channel in the smallest window (3×3, 5×5,
-    // ... up to the whole image) that has any; reads the original values only.
+    // 9×9, 17×17) that has any; reads the original values only. Values with no finite neighbour
+    // that close (a large hole, a map of NaN) take the finite mean of the smallest enclosing
+    // block of a 2×2 pyramid (push-pull), so the cost stays O(pixels) however large the hole:
+    // searching ever larger windows was quadratic in the hole size.
     const Image original = image;
+    constexpr int kMaxWindowRadius = 8;
+    std::vector<size_t> unresolved;
     for (size_t i : bad) {
         const size_t p = i / size_t(nc);
         const int c = int(i % size_t(nc));
         const int x = int(p % size_t(w)), y = int(p / size_t(w));
         double sum = 0;
         long count = 0;
-        for (int r = 1; count == 0 && r <= std::max(w, h); r = r * 2) {
+        for (int r = 1; count == 0 && r <= kMaxWindowRadius; r = r * 2) {
             for (int yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy)
                 for (int xx = std::max(0, x - r); xx <= std::min(w - 1, x + r); ++xx) {
                     const float v = original.at(xx, yy)[c];
@@ -70,10 +75,73 @@ size_t fixBadPixels(Image& image, BadPixelPolicy policy) {
                     }
                 }
         }
-        double value = count ? sum / double(count) : 0.0;
+        if (count == 0) {
+            unresolved.push_back(i);
+            continue;
+        }
+        double value = sum / double(count);
         if (!std::isfinite(value)) value = 0.0;
         image.pixels[i] = float(value);
         ++changed;
+    }
+    if (unresolved.empty()) return changed;
+    // Pyramid per channel: level l holds, for each 2^l × 2^l block, the mean of its finite
+    // values and how many there were (double sums: no overflow for values up to FLT_MAX).
+    for (int c = 0; c < nc; ++c) {
+        std::vector<size_t> mine;
+        for (size_t i : unresolved)
+            if (int(i % size_t(nc)) == c) mine.push_back(i);
+        if (mine.empty()) continue;
+        struct Level {
+            int w, h;
+            std::vector<float> mean, weight;
+        };
+        std::vector<Level> levels;
+        Level cur{w, h, std::vector<float>(size_t(w) * h), std::vector<float>(size_t(w) * h)};
+        for (size_t p = 0; p < size_t(w) * h; ++p) {
+            const float v = original.pixels[p * size_t(nc) + size_t(c)];
+            const bool ok = !bitsNotFinite(v);
+            cur.mean[p] = ok ? v : 0.0f;
+            cur.weight[p] = ok ? 1.0f : 0.0f;
+        }
+        levels.push_back(std::move(cur));
+        while (levels.back().w > 1 || levels.back().h > 1) {
+            const Level& f = levels.back();
+            Level g{(f.w + 1) / 2, (f.h + 1) / 2, {}, {}};
+            g.mean.assign(size_t(g.w) * g.h, 0.0f);
+            g.weight.assign(size_t(g.w) * g.h, 0.0f);
+            for (int y = 0; y < g.h; ++y)
+                for (int x = 0; x < g.w; ++x) {
+                    double sw = 0, swm = 0;
+                    for (int dy = 0; dy < 2; ++dy)
+                        for (int dx = 0; dx < 2; ++dx) {
+                            const int fx = 2 * x + dx, fy = 2 * y + dy;
+                            if (fx >= f.w || fy >= f.h) continue;
+                            const size_t q = size_t(fy) * f.w + fx;
+                            sw += f.weight[q];
+                            swm += double(f.weight[q]) * f.mean[q];
+                        }
+                    const size_t q = size_t(y) * g.w + x;
+                    g.weight[q] = float(sw);
+                    g.mean[q] = sw > 0 ? float(swm / sw) : 0.0f;
+                }
+            levels.push_back(std::move(g));
+        }
+        for (size_t i : mine) {
+            const size_t p = i / size_t(nc);
+            const int x = int(p % size_t(w)), y = int(p / size_t(w));
+            float value = 0.0f;  // no finite value in the whole channel
+            for (size_t l = 1; l < levels.size(); ++l) {
+                const Level& L = levels[l];
+                const size_t q = size_t(y >> l) * L.w + size_t(x >> l);
+                if (L.weight[q] > 0) {
+                    value = L.mean[q];
+                    break;
+                }
+            }
+            image.pixels[i] = bitsNotFinite(value) ? 0.0f : value;
+            ++changed;
+        }
     }
     return changed;
 }

@@ -121,8 +121,17 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
     } catch (const std::bad_alloc&) {
         return Status::error("not enough memory for " + std::to_string(pixels) + " pixels (" + path + ")");
     }
-    if (!in->read_image(0, 0, 0, readNc, TypeDesc::FLOAT, raw.data()))
-        return Status::error("cannot read pixels (truncated or corrupt file?): " + oiioError("read failed") + " (" + path + ")");
+    const bool readOk = in->read_image(0, 0, 0, readNc, TypeDesc::FLOAT, raw.data());
+    // The JPEG and TIFF readers report a truncated file ("Premature end of JPEG file", a strip
+    // that could not be read) as an error message but still return success with the missing
+    // part blank: any message from the reader means the pixels are not all there.
+    std::string readerError = in->geterror();
+    while (!readerError.empty() && (readerError.back() == '\n' || readerError.back() == ' ')) readerError.pop_back();
+    if (!readOk || !readerError.empty()) {
+        const std::string first = readerError.substr(0, readerError.find('\n'));
+        return Status::error("cannot read pixels (truncated or corrupt file?): " +
+                             (first.empty() ? oiioError("read failed") : first) + " (" + path + ")");
+    }
     in->close();
 
     // Gray → RGB, gray+alpha → RGBA; more than 4 channels: the first 4.
@@ -258,6 +267,9 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     }
     bool ok = out->write_image(TypeDesc::FLOAT, data.data());
     ok = out->close() && ok;
+    // Some writers (OpenEXR through OIIO's IOProxy) flush their last bytes only when the output
+    // object is destroyed: destroy it before the file is checked and renamed.
+    out.reset();
     if (!ok) return Status::error("writing failed (disk full?): " + oiioError("write failed") + " (" + path + ")");
     if (!direct) {
         // A file OIIO claims to have written but that is empty means the write did not happen.
