@@ -190,7 +190,12 @@ glm::ivec2 matchingSize(Layout from, int width, int height, Layout to) {
 
 Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid) {
     grid = std::max(1, grid);
-    const auto angle = [](const Vec3& a, const Vec3& b) { return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)); };
+    // Angle between unit vectors from the chord c = |a − b|: 2·asin(c/2) (the chord itself below
+    // 0.1 rad, where they differ by < 0.05 %).
+    const auto angle = [](const Vec3& a, const Vec3& b) {
+        const double c = glm::length(a - b);
+        return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c));
+    };
     const auto at = [&](int i, int j) { return proj.pixelToDirExtended(Vec2(x + double(i) / grid, y + double(j) / grid)); };
     double ex = 0, ey = 0;
     for (int j = 0; j <= grid; ++j)

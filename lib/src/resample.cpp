@@ -15,6 +15,7 @@ namespace sphmap {
 namespace {
 
 constexpr int kMaxChannels = 4;
+constexpr int kMaxAreaSamplesPerTexel = 1024;
 
 struct FilterEntry {
     Filter filter;
@@ -87,9 +88,15 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
     const int nc = src.channels;
     double acc[kMaxChannels] = {0, 0, 0, 0};
     double minIn[kMaxChannels] = {1e300, 1e300, 1e300, 1e300};
+    // Inside one chart with the four corner texels valid, all 16 are (every valid region is
+    // convex: a face, the whole image, a disc): read them directly.
+    const bool direct = x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
+                        proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) && proj.texelValid(x0 - 1, y0 + 2) &&
+                        proj.texelValid(x0 + 2, y0 + 2);
     for (int j = 0; j < 4; ++j) {
+        const float* row = direct ? src.at(x0 - 1, y0 - 1 + j) : nullptr;
         for (int i = 0; i < 4; ++i) {
-            const float* v = fetch(src, proj, chart, x0 - 1 + i, y0 - 1 + j);
+            const float* v = direct ? row + i * nc : fetch(src, proj, chart, x0 - 1 + i, y0 - 1 + j);
             const double w = wx[i] * wy[j];
             for (int c = 0; c < nc; ++c) {
                 acc[c] += w * v[c];
@@ -190,12 +197,15 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
                 int nx = 1, ny = 1;
                 const Vec3 dc = dstProj.pixelToDirExtended(centre);
                 if (const auto p = srcProj.dirToPixel(toSource(dc))) {
-                    const double srcDensity = srcProj.solidAngleDensity(*p);
-                    const double srcTexel = srcDensity > 0 ? std::sqrt(srcDensity) : 0.0;  // rad per source texel
+                    // The source's resolution there: its texel's longer angular side (a latlong
+                    // near a pole is finer in longitude than it holds information for).
+                    const int sx = std::clamp(int(p->x), 0, src.width - 1), sy = std::clamp(int(p->y), 0, src.height - 1);
+                    const Vec2 se = texelAngularExtent(srcProj, sx, sy, 1);
+                    const double srcTexel = std::max(se.x, se.y);
                     Vec2 e = texelAngularExtent(dstProj, x, y, 1);
-                    // Stretched or cut by the map's edge: look inside the texel too.
-                    if (e.x > 2 * srcTexel || e.y > 2 * srcTexel || !dstProj.texelValid(x, y))
-                        e = texelAngularExtent(dstProj, x, y, 4);
+                    // Stretched (sides differ by more than 2:1) or cut by the map's edge: look
+                    // inside the texel too.
+                    if (e.x > 2 * e.y || e.y > 2 * e.x || !dstProj.texelValid(x, y)) e = texelAngularExtent(dstProj, x, y, 4);
                     nx = srcTexel > 0 ? std::clamp(int(std::ceil(e.x / srcTexel - 1e-6)), 1, maxSub) : maxSub;
                     ny = srcTexel > 0 ? std::clamp(int(std::ceil(e.y / srcTexel - 1e-6)), 1, maxSub) : maxSub;
                 }
@@ -203,6 +213,13 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
                     // A texel whose centre is off the map may still overlap it (the disc's rim).
                     nx = std::max(nx, 4);
                     ny = std::max(ny, 4);
+                }
+                // At most kMaxAreaSamplesPerTexel in all (the sphere map's outermost ring, where
+                // a texel stretched diagonally asks for maxSub² otherwise).
+                if (nx * ny > kMaxAreaSamplesPerTexel) {
+                    const double scale = std::sqrt(double(kMaxAreaSamplesPerTexel) / (nx * ny));
+                    nx = std::max(1, int(nx * scale));
+                    ny = std::max(1, int(ny * scale));
                 }
                 double acc[kMaxChannels] = {0, 0, 0, 0};
                 double wSum = 0, wCovered = 0;
@@ -216,7 +233,10 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
                         wSum += w;
                         const auto p = srcProj.dirToPixel(toSource(*d));
                         if (!p) continue;
-                        clamped += sampleBicubic(src, srcProj, *p, v);
+                        // Few samples per axis: bicubic reconstructs the source between them;
+                        // with three or more, the box they span dominates and bilinear is enough.
+                        if (nx <= 2 && ny <= 2) clamped += sampleBicubic(src, srcProj, *p, v);
+                        else sampleBilinear(src, srcProj, *p, v);
                         for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
                         wCovered += w;
                     }

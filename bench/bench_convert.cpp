@@ -1,0 +1,125 @@
+// bench_convert: time against error for every filter at two sizes, latlong → sphere map, with
+// OpenCV's cv::remap on precomputed maps as the baseline in the same process.
+//
+//   bench_convert [--quick] [--csv out.csv]
+//
+// The source is an analytic environment (a constant and a dozen spherical Gaussians) rendered
+// texel-averaged into the latlong; the error is against the same environment rendered
+// texel-averaged into the sphere map (solid-angle-weighted relative RMSE over the sphere).
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sphmap/analytic.h"
+#include "sphmap/metrics.h"
+#include "sphmap/resample.h"
+
+using namespace sphmap;
+
+namespace {
+
+template <class F>
+double bestSeconds(int repeats, F&& f) {
+    double best = 1e300;
+    for (int i = 0; i < repeats; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        f();
+        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return best;
+}
+
+struct Row {
+    std::string what;
+    int srcW, srcH, dstN, threads;
+    double seconds, relRmse, frontRmse;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+    bool quick = false;
+    std::string csv = "bench_convert.csv";
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--quick")) quick = true;
+        else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
+        else {
+            std::fprintf(stderr, "usage: bench_convert [--quick] [--csv out.csv]\n");
+            return 2;
+        }
+    }
+    const AnalyticEnvironment env = AnalyticEnvironment::random(11, 12, 20, 2000);
+    std::vector<std::pair<int, int>> sizes = {{2048, 1024}, {4096, 2048}};  // latlong height → sphere N = height
+    if (quick) sizes = {{1024, 512}};
+    const int repeats = quick ? 1 : 3;
+    const int hw = int(std::thread::hardware_concurrency());
+    std::printf("bench_convert: latlong → sphere map, %d hardware threads, best of %d runs\n", hw, repeats);
+    std::printf("%-22s %11s %9s %8s %11s %10s %11s\n", "method", "latlong", "sphere", "threads", "time ms", "ns/px", "rel RMSE");
+    std::vector<Row> rows;
+    for (auto [w, h] : sizes) {
+        const int n = h;
+        auto src = std::move(makeProjection(Layout::LatLong, w, h).value());
+        auto dst = std::move(makeProjection(Layout::Sphere, n, n).value());
+        const Image srcImg = renderAnalytic(env, *src, 2);
+        const Image truth = renderAnalytic(env, *dst, 2);
+        const double px = double(n) * n;
+        const auto report = [&](const std::string& what, int threads, double s, const Image& out) {
+            const CompareResult e = compareSameLayout(out, truth, *dst);
+            rows.push_back({what, w, h, n, threads, s, e.all.relRmse, e.front.relRmse});
+            std::printf("%-22s %5d×%-5d %4d² %8d %11.1f %10.1f %11.3g\n", what.c_str(), w, h, n, threads, s * 1e3, s * 1e9 / px,
+                        e.all.relRmse);
+            std::fflush(stdout);
+        };
+        // Baseline: cv::remap with maps computed beforehand (their computation is not timed).
+        cv::Mat mapX(n, n, CV_32FC1), mapY(n, n, CV_32FC1);
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                float mx = -1, my = -1;
+                if (auto d = dst->pixelToDir({x + 0.5, y + 0.5}))
+                    if (auto p = src->dirToPixel(*d)) {
+                        mx = float(p->x - 0.5);
+                        my = float(p->y - 0.5);
+                    }
+                mapX.at<float>(y, x) = mx;
+                mapY.at<float>(y, x) = my;
+            }
+        const cv::Mat cvSrc(h, w, CV_32FC3, const_cast<float*>(srcImg.pixels.data()));
+        for (int threads : {1, 2}) {
+            cv::setNumThreads(threads);
+            cv::Mat cvDst;
+            const double s = bestSeconds(repeats, [&] { cv::remap(cvSrc, cvDst, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_WRAP); });
+            Image out(n, n, 3);
+            std::memcpy(out.pixels.data(), cvDst.ptr<float>(), out.pixels.size() * sizeof(float));
+            for (int y = 0; y < n; ++y)
+                for (int x = 0; x < n; ++x)
+                    if (mapX.at<float>(y, x) < 0 && mapY.at<float>(y, x) < 0) std::fill_n(out.at(x, y), 3, 0.0f);
+            report("cv::remap (maps given)", threads, s, out);
+        }
+        cv::setNumThreads(-1);
+        for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Area}) {
+            for (int threads : {1, 2}) {
+                Image out;
+                const double s = bestSeconds(repeats, [&] {
+                    out = std::move(resample(srcImg, *src, *dst, ResampleOptions{.filter = f, .threads = threads}).value());
+                });
+                report("sphmap " + std::string(filterName(f)), threads, s, out);
+            }
+        }
+    }
+    if (FILE* fcsv = std::fopen(csv.c_str(), "w")) {
+        std::fprintf(fcsv, "method,src_w,src_h,dst_n,threads,seconds,ns_per_px,rel_rmse,front_rel_rmse\n");
+        for (const Row& r : rows)
+            std::fprintf(fcsv, "%s,%d,%d,%d,%d,%.6f,%.2f,%.6g,%.6g\n", r.what.c_str(), r.srcW, r.srcH, r.dstN, r.threads, r.seconds,
+                         r.seconds * 1e9 / (double(r.dstN) * r.dstN), r.relRmse, r.frontRmse);
+        std::fclose(fcsv);
+        std::printf("wrote %s\n", csv.c_str());
+    }
+    return 0;
+}
