@@ -54,7 +54,7 @@ int runConvert(const ConvertArgs& a) {
     if (!result) throw RuntimeError(result.message());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats.negativeClamped)
-        note(cmd, std::to_string(stats.negativeClamped) + " bicubic undershoots below 0 (of non-negative data) clamped to 0");
+        note(cmd, std::to_string(stats.negativeClamped) + " bicubic samples undershot below 0 and were clamped to their smallest neighbour");
     writeOutput(a.output, *result, to, a.out, {a.input}, cmd);
     char line[256];
     std::snprintf(line, sizeof line, "%s %d×%d → %s %d×%d, %s, %.3f s", std::string(layoutName(from)).c_str(),

@@ -104,11 +104,14 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
             }
         }
     }
+    // Undershoot (the ringing of a sun on a dark sky) never goes below the smallest of the 16
+    // texels: non-negative data stays non-negative, and slightly negative data (sensor noise)
+    // does not turn into large negative values.
     bool clamped = false;
     for (int c = 0; c < nc; ++c) {
         double v = acc[c];
-        if (v < 0 && minIn[c] >= 0) {
-            v = 0;
+        if (v < minIn[c] && v < 0) {
+            v = minIn[c];
             clamped = true;
         }
         out[c] = float(std::clamp(v, -3.4e38, 3.4e38));

@@ -31,7 +31,7 @@ struct ResampleOptions {
 
 /// Figures of one resample.
 struct ResampleStats {
-    size_t negativeClamped = 0;  ///< bicubic undershoots clamped to 0
+    size_t negativeClamped = 0;  ///< bicubic samples whose undershoot below 0 was clamped to the smallest tap
     size_t emptyTexels = 0;      ///< destination texels (on the map) that had no source data
 };
 
