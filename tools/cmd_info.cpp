@@ -27,6 +27,7 @@ std::string jsonEscape(const std::string& s) {
 
 int runInfo(const InfoArgs& a) {
     int rc = kExitOk;
+    checkColorSpaceOption(a.in.colorSpace);
     for (size_t k = 0; k < a.inputs.size(); ++k) {
         const std::string& path = a.inputs[k];
         ReadOptions ro{.colorSpace = a.in.colorSpace, .maxPixels = a.in.maxPixels, .keepChannels = true};

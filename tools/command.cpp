@@ -9,6 +9,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "sphmap/color.h"
 #include "sphmap/image.h"
 
 namespace sphmap::cli {
@@ -38,6 +39,27 @@ void warn(const std::string& command, const std::string& text) {
     std::cerr << "sphmap " << command << ": warning: " << text << "\n";
 }
 
+CLI::Validator finiteNumber() {
+    // CLI::Range lets NaN through (every comparison with NaN is false).
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            try {
+                size_t used = 0;
+                const double v = std::stod(text, &used);
+                if (used == text.size() && std::isfinite(v)) return {};
+            } catch (...) {
+            }
+            return "expected a finite number, got '" + text + "'";
+        },
+        "FINITE");
+}
+
+void checkColorSpaceOption(const std::string& space) {
+    if (space.empty() || space == "auto" || space == "raw") return;
+    Image probe(1, 1, 3, 0.5f);
+    if (Status s = toLinear(probe, space); !s) throw UsageError("--colorspace: " + s.message());
+}
+
 void addInputOptions(CLI::App& app, InputOptions& o) {
     app.add_option("--colorspace", o.colorSpace,
                    "Colour space of the input: auto (sRGB for 8/16-bit files, linear for half/float), srgb, linear, "
@@ -54,6 +76,7 @@ void addInputOptions(CLI::App& app, InputOptions& o) {
 void addOutputOptions(CLI::App& app, OutputOptions& o) {
     app.add_flag("--half", o.half, "Write EXR as half float (values beyond ±65504 are clamped and reported)");
     app.add_option("--exposure", o.exposure, "Exposure in stops applied to PNG/JPEG previews")
+        ->check(finiteNumber())
         ->check(CLI::Range(-64.0, 64.0))
         ->capture_default_str();
 }
@@ -80,6 +103,7 @@ static LoadedImage loadFaces(const std::vector<std::string>& paths, const InputO
 }
 
 LoadedImage loadInput(const std::string& path, const InputOptions& options, const std::string& command) {
+    checkColorSpaceOption(options.colorSpace);
     LoadedImage loaded;
     // Six face files named *_px.* ... *_nz.* are read as one cube.
     const std::string marker = "_px.";

@@ -62,6 +62,11 @@ struct OutputOptions {
 };
 void addOutputOptions(CLI::App& app, OutputOptions& options);
 
+/// A CLI11 check that refuses NaN, Inf and text (CLI::Range alone lets NaN through).
+CLI::Validator finiteNumber();
+/// Throws UsageError naming --colorspace when `space` is neither automatic nor known.
+void checkColorSpaceOption(const std::string& space);
+
 /// Reads an image, applies the bad-pixel policy and reports what it changed on stderr.
 /// Throws RuntimeError (unreadable) or UsageError (bad option).
 LoadedImage loadInput(const std::string& path, const InputOptions& options, const std::string& command);

@@ -23,8 +23,13 @@ const char* kFooter = R"(Examples:
   sphmap info env.exr
   sphmap CMD --help        (options and examples of one command)
 
-Exit codes: 0 success, 1 runtime failure (unreadable input, failed write), 2 usage error
-(unknown option, bad value).)";
+)"
+    "Exit codes: 0 success, 1 runtime failure (unreadable input, failed write), 2 usage error\n"
+    "(unknown option, bad value).";
+
+const char* kExitCodes =
+    "Exit codes: 0 success, 1 runtime failure (unreadable input, failed write), 2 usage error\n"
+    "(unknown option, bad value).";
 
 } // namespace
 
@@ -54,6 +59,8 @@ int main(int argc, char** argv) {
         sub->add_flag("-q,--quiet", g.quiet, "No progress bars or notes");
         sub->add_option("--threads", g.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
         runners[c.name] = c.setup(*sub);
+        // Every command's help ends with the exit codes, as the main help does.
+        sub->footer(sub->get_footer() + (sub->get_footer().empty() ? "" : "\n\n") + kExitCodes);
     }
 
     std::string cmdName = "sphmap";

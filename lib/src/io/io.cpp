@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <cerrno>
+#include <vector>
 #include <filesystem>
 #include <random>
 #include <system_error>
@@ -88,6 +91,41 @@ std::string oiioError(const std::string& fallback) {
     std::string e = OIIO::geterror();
     while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
     return e.empty() ? fallback : e;
+}
+
+/// Reads a just-written file back completely; any reader complaint means it is not whole.
+Status verifyWritten(const std::string& path, int width, int height) {
+    auto in = ImageInput::open(path);
+    if (!in) return Status::error("the written file does not read back: " + oiioError("unreadable"));
+    const ImageSpec& spec = in->spec();
+    if (spec.width != width || spec.height != height) return Status::error("the written file has the wrong size");
+    std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    const bool ok = in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, pixels.data());
+    const std::string err = in->geterror();
+    if (!ok || !err.empty()) return Status::error("the written file does not read back: " + (err.empty() ? oiioError("read failed") : err.substr(0, err.find('\n'))));
+    return {};
+}
+
+/// Copies a finished file to a device (/dev/stdout, /dev/full, a pipe), checking every write.
+Status copyToDevice(const std::string& from, const std::string& device) {
+    FILE* in = std::fopen(from.c_str(), "rb");
+    if (!in) return Status::error("cannot reopen the temporary file (" + from + ")");
+    FILE* out = std::fopen(device.c_str(), "wb");
+    if (!out) {
+        std::fclose(in);
+        return Status::error(std::string("cannot write: ") + std::strerror(errno) + " (" + device + ")");
+    }
+    std::vector<char> buf(1 << 16);
+    bool ok = true;
+    int err = 0;
+    size_t n;
+    while (ok && (n = std::fread(buf.data(), 1, buf.size(), in)) > 0)
+        if (std::fwrite(buf.data(), 1, n, out) != n) ok = false, err = errno;
+    if (std::fflush(out) != 0 && ok) ok = false, err = errno;
+    if (std::fclose(out) != 0 && ok) ok = false, err = errno;
+    std::fclose(in);
+    if (!ok) return Status::error(std::string("writing failed: ") + std::strerror(err) + " (" + device + ")");
+    return {};
 }
 
 } // namespace
@@ -254,14 +292,14 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     }
     spec.attribute("Software", "sphmap");
 
-    std::string writePath = path;
+    // Always through a temporary file: beside the target (renamed over it), or for a device in
+    // the temporary folder (copied to the device with checked writes, then removed).
+    static std::atomic<unsigned> counter{0};
+    const fs::path tempDir = direct ? fs::temp_directory_path(ec) : dir;
+    const std::string writePath = (tempDir / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()) +
+                                              "-" + std::to_string(counter++) + ext)).string();
     TempFileGuard guard;
-    if (!direct) {
-        static std::atomic<unsigned> counter{0};
-        writePath = (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
-                            std::to_string(counter++) + ext)).string();
-        guard.set(writePath);
-    }
+    guard.set(writePath);
     if (!out->open(writePath, spec)) {
         return Status::error("cannot write: " + oiioError("open failed") + " (" + path + ")");
     }
@@ -271,9 +309,15 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     // object is destroyed: destroy it before the file is checked and renamed.
     out.reset();
     if (!ok) return Status::error("writing failed (disk full?): " + oiioError("write failed") + " (" + path + ")");
-    if (!direct) {
-        // A file OIIO claims to have written but that is empty means the write did not happen.
-        if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
+    // A file OIIO claims to have written but that is empty means the write did not happen.
+    if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
+    // Some writers (PNG) do not check the final flush: read the file back, whole, before it
+    // replaces anything, so that a disk that filled up part-way is noticed.
+    if (Status v = verifyWritten(writePath, image.width, image.height); !v)
+        return Status::error("writing failed (disk full?): " + v.message() + " (" + path + ")");
+    if (direct) {
+        if (Status c = copyToDevice(writePath, path); !c) return c;
+    } else {
         fs::rename(writePath, target, ec);
         if (ec) return Status::error("cannot replace the output: " + ec.message() + " (" + path + ")");
         guard.release();

@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <unistd.h>
 
@@ -22,6 +23,10 @@ TempFileGuard::~TempFileGuard() {
 }
 
 void TempFileGuard::set(const std::string& path) {
+    // A library that calls exit() on a write error (libjpeg's default error handler does)
+    // skips every destructor: remove the temporaries at exit too.
+    static const bool atExit = [] { return std::atexit([] { removeTemporaryFiles(); }) == 0; }();
+    (void)atExit;
     path_ = path;
     if (path.size() >= kPathMax) return;
     for (int i = 0; i < kSlots; ++i) {
