@@ -1,0 +1,36 @@
+// libFuzzer target: the crop detector on arbitrary images. Two bytes give the size (1–96 per
+// side), the rest the pixel values (bytes, or floats when the third byte is odd, NaN and Inf
+// included after the bad-pixel fill a command would apply).
+#include <cstdint>
+#include <cstring>
+
+#include "sphmap/detect.h"
+#include "sphmap/image.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (size < 3) return 0;
+    const int w = 1 + data[0] % 96, h = 1 + data[1] % 96;
+    const bool floats = data[2] & 1;
+    sphmap::Image img(w, h, 3, 0.0f);
+    const uint8_t* p = data + 3;
+    size_t left = size - 3;
+    for (float& v : img.pixels) {
+        if (floats) {
+            if (left < 4) break;
+            std::memcpy(&v, p, 4);
+            p += 4, left -= 4;
+        } else {
+            if (left < 1) break;
+            v = float(*p) / 255.0f;
+            ++p, --left;
+        }
+    }
+    sphmap::fixBadPixels(img, sphmap::BadPixelPolicy::Fill);
+    sphmap::DetectOptions o;
+    auto r = sphmap::detectBall(img, o);
+    if (r) {
+        const auto& c = r->outline.center;
+        if (!(c.x == c.x) || !(c.y == c.y) || !(r->outline.meanRadius() > 0)) __builtin_trap();  // no NaN outline
+    }
+    return 0;
+}
