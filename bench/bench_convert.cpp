@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -105,9 +106,11 @@ int main(int argc, char** argv) {
         cv::setNumThreads(-1);
         for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Area}) {
             for (int threads : {1, 2}) {
+                // resampleInto reuses the output's storage across repeats, as cv::remap reuses cvDst.
                 Image out;
                 const double s = bestSeconds(repeats, [&] {
-                    out = std::move(resample(srcImg, *src, *dst, ResampleOptions{.filter = f, .threads = threads}).value());
+                    if (!resampleInto(out, srcImg, *src, *dst, ResampleOptions{.filter = f, .threads = threads}))
+                        std::abort();
                 });
                 report("sphmap " + std::string(filterName(f)), threads, s, out);
             }

@@ -14,6 +14,7 @@ constexpr double kPi = std::numbers::pi;
 class LatLongProjection final : public Projection {
 public:
     LatLongProjection(int w, int h) : Projection(w, h), w_(w), h_(h) {}
+    bool chartsAreFull() const override { return true; }
     Layout layout() const override { return Layout::LatLong; }
 
     std::optional<Vec2> dirToPixel(const Vec3& dir) const override {

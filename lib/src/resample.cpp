@@ -49,8 +49,9 @@ void sampleBilinear(const Image& src, const Projection& proj, const Vec2& p, flo
     const Chart chart = proj.chartAt(p);
     const int nc = src.channels;
     const float *v00, *v10, *v01, *v11;
-    if (x0 >= chart.x0 && y0 >= chart.y0 && x0 + 1 < chart.x1 && y0 + 1 < chart.y1 && proj.texelValid(x0, y0) &&
-        proj.texelValid(x0 + 1, y0) && proj.texelValid(x0, y0 + 1) && proj.texelValid(x0 + 1, y0 + 1)) {
+    if (x0 >= chart.x0 && y0 >= chart.y0 && x0 + 1 < chart.x1 && y0 + 1 < chart.y1 &&
+        (proj.chartsAreFull() || (proj.texelValid(x0, y0) && proj.texelValid(x0 + 1, y0) && proj.texelValid(x0, y0 + 1) &&
+                                  proj.texelValid(x0 + 1, y0 + 1)))) {
         v00 = src.at(x0, y0);
         v10 = v00 + nc;
         v01 = src.at(x0, y0 + 1);
@@ -91,8 +92,8 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
     // Inside one chart with the four corner texels valid, all 16 are (every valid region is
     // convex: a face, the whole image, a disc): read them directly.
     const bool direct = x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
-                        proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) && proj.texelValid(x0 - 1, y0 + 2) &&
-                        proj.texelValid(x0 + 2, y0 + 2);
+                        (proj.chartsAreFull() || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) &&
+                                                  proj.texelValid(x0 - 1, y0 + 2) && proj.texelValid(x0 + 2, y0 + 2)));
     for (int j = 0; j < 4; ++j) {
         const float* row = direct ? src.at(x0 - 1, y0 - 1 + j) : nullptr;
         for (int i = 0; i < 4; ++i) {
@@ -152,8 +153,16 @@ void sampleAt(const Image& src, const Projection& srcProj, const Vec2& pixel, Fi
 
 Result<Image> resample(const Image& src, const Projection& srcProj, const Projection& dstProj,
                        const ResampleOptions& options, ResampleStats* stats) {
+    Image dst;
+    if (Status s = resampleInto(dst, src, srcProj, dstProj, options, stats); !s) return s;
+    return dst;
+}
+
+Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, const Projection& dstProj,
+                    const ResampleOptions& options, ResampleStats* stats) {
     if (src.empty() || src.channels < 1 || src.channels > kMaxChannels)
         return Status::error("resample: the source image is empty or has an unsupported channel count");
+    if (&dst == &src) return Status::error("resample: the destination cannot be the source");
     if (src.width != srcProj.width() || src.height != srcProj.height())
         return Status::error("resample: the source image is " + std::to_string(src.width) + "×" +
                              std::to_string(src.height) + " but its projection is " +
@@ -161,7 +170,12 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
     const int W = dstProj.width(), H = dstProj.height();
     const bool addAlpha = options.addAlpha && !src.hasAlpha() && src.channels == 3;
     const int nc = src.channels, outNc = addAlpha ? 4 : nc;
-    Image dst(W, H, outNc, 0.0f);
+    // Reuse the destination's storage when it has the right size (no allocation, no page
+    // faults on repeated calls).
+    if (dst.width != W || dst.height != H || dst.channels != outNc || dst.pixels.size() != size_t(W) * H * outNc)
+        dst = Image(W, H, outNc, 0.0f);
+    else
+        std::fill(dst.pixels.begin(), dst.pixels.end(), 0.0f);
     const Mat3 R = options.sourceFromDest;
     const bool identity = R == Mat3(1.0);
     const Filter filter = options.filter;
@@ -263,7 +277,7 @@ Result<Image> resample(const Image& src, const Projection& srcProj, const Projec
         stats->negativeClamped = clampedTotal;
         stats->emptyTexels = emptyTotal;
     }
-    return dst;
+    return {};
 }
 
 } // namespace sphmap

@@ -63,6 +63,9 @@ public:
     virtual bool texelValid(int x, int y) const;
     /// The chart that contains an image position (for seam-aware interpolation).
     virtual Chart chartAt(const Vec2& pixel) const;
+    /// Is every texel inside a chart valid (latlong, cube faces)? Lets interpolation skip the
+    /// per-texel texelValid checks; false for the disc layouts.
+    virtual bool chartsAreFull() const { return false; }
     /// Total solid angle the map covers (4π for all full-sphere layouts).
     virtual double coverage() const { return 4.0 * 3.14159265358979323846; }
 

@@ -40,6 +40,11 @@ struct ResampleStats {
 Result<Image> resample(const Image& src, const Projection& srcProj, const Projection& dstProj,
                        const ResampleOptions& options = {}, ResampleStats* stats = nullptr);
 
+/// The same, into `dst` (its storage is reused when it already has the destination's size):
+/// the form for repeated calls. `dst` must not be `src`.
+Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, const Projection& dstProj,
+                    const ResampleOptions& options = {}, ResampleStats* stats = nullptr);
+
 /// Samples `src` at one continuous image position with the given filter (bilinear for Area).
 /// Writes `src.channels` values to out.
 void sampleAt(const Image& src, const Projection& srcProj, const Vec2& pixel, Filter filter, float* out);
