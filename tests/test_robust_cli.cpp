@@ -4,6 +4,7 @@
 // that nothing crashed, that no partial or temporary file is left and that no input is touched.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -537,7 +538,23 @@ TEST(RobustOptions, EveryOutOfRangeValueIsAUsageErrorNamingTheOption) {
         {"nosuchcommand", "unknown command 'nosuchcommand' (allowed:"},
         {"convert " + in + o + " --to sphere --no-such-option", "--no-such-option"},
     };
-    for (const Case& c : cases) expectExit(c.args, 2, c.mustSay);
+    // The runs are independent: four at a time (most of each is the binary's start-up).
+    std::vector<test::CommandResult> results(cases.size());
+    std::atomic<size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < 4; ++t)
+        pool.emplace_back([&] {
+            for (size_t i; (i = next++) < cases.size();) results[i] = test::sphmap(cases[i].args);
+        });
+    for (auto& t : pool) t.join();
+    for (size_t i = 0; i < cases.size(); ++i) {
+        const auto& r = results[i];
+        const Case& c = cases[i];
+        expectNoCrash(r, c.args);
+        EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
+        EXPECT_NE(r.output.find(c.mustSay), std::string::npos) << "wanted '" << c.mustSay << "' for: " << c.args << "\n" << r.output;
+        EXPECT_NE(r.output.find("error:"), std::string::npos) << c.args << "\n" << r.output;
+    }
     EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }
 
