@@ -2,6 +2,8 @@
 // side), the rest the pixel values (bytes, or floats when the third byte is odd, NaN and Inf
 // included after the bad-pixel fill a command would apply).
 #include <cstdint>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "sphmap/detect.h"
@@ -30,7 +32,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto r = sphmap::detectBall(img, o);
     if (r) {
         const auto& c = r->outline.center;
-        if (!(c.x == c.x) || !(c.y == c.y) || !(r->outline.meanRadius() > 0)) __builtin_trap();  // no NaN outline
+        // No NaN or Inf; a zero outline only as "nothing found" (confidence 0, which crop refuses).
+        const double rad = r->outline.meanRadius();
+        const bool finite = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(rad) && std::isfinite(r->confidence);
+        if (!finite || rad < 0 || (r->confidence > 0 && !(rad > 0))) {
+            std::fprintf(stderr, "detectBall on %d×%d: centre (%g, %g), semi-axes %g, %g, confidence %g\n", w, h, c.x, c.y,
+                         r->outline.semiMajor, r->outline.semiMinor, r->confidence);
+            __builtin_trap();
+        }
     }
     return 0;
 }
