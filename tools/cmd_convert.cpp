@@ -11,6 +11,7 @@ namespace {
 struct ConvertArgs {
     std::string input, output, to, from, size, filter = "area", rotate;
     bool alpha = false;
+    bool sizeGiven = false;
     InputOptions in;
     OutputOptions out;
 };
@@ -19,18 +20,9 @@ int runConvert(const ConvertArgs& a) {
     const std::string cmd = "convert";
     const Layout to = layoutOption(a.to, "--to");
     const Filter filter = filterOption(a.filter, "--filter");
-    Mat3 rotation(1.0);
-    if (!a.rotate.empty()) {
-        auto r = parseTriple(a.rotate);
-        if (!r) throw UsageError("--rotate: expected yaw,pitch,roll in degrees, got '" + a.rotate + "'");
-        rotation = rotationFromYawPitchRoll(r->x, r->y, r->z);
-    }
-    std::optional<glm::ivec2> size;
-    if (!a.size.empty()) {
-        size = parseSize(a.size, to);
-        if (!size) throw UsageError("--size: expected N or WxH with 1 ≤ N ≤ 65536, got '" + a.size + "'");
-        if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError("--size: " + s.message());
-    }
+    const Mat3 rotation = rotationOption(a.rotate, "--rotate");
+    if (a.sizeGiven && a.size.empty()) throw UsageError("--size: expected N or WxH, got an empty value");
+    const std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
     if (!a.from.empty()) layoutOption(a.from, "--from");  // reject a bad name before reading
 
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
@@ -70,7 +62,7 @@ std::function<int()> setupConvert(CLI::App& app) {
     app.add_option("-o,--output", a->output, "Output file (the format follows the extension)")->required();
     app.add_option("--to", a->to, "Output layout: " + layoutNameList())->required();
     app.add_option("--from", a->from, "Input layout (default: the file's envmap attribute, else a guess from the aspect ratio)");
-    app.add_option("--size", a->size,
+    app.add_option_function<std::string>("--size", [a](const std::string& v) { a->size = v; a->sizeGiven = true; },
                    "Output size: N (the disc / face / height, or the width of a latlong) or WxH; default keeps the input's "
                    "angular resolution");
     app.add_option("--filter", a->filter, "Filter: " + filterNameList() + " (area integrates each output texel's footprint)")

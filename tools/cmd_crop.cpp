@@ -174,18 +174,8 @@ int runCrop(const CropArgs& a) {
     const std::string cmd = "crop";
     const Layout to = layoutOption(a.to, "--to");
     const Filter filter = filterOption(a.filter, "--filter");
-    Mat3 rotation(1.0);
-    if (!a.rotate.empty()) {
-        auto r = parseTriple(a.rotate);
-        if (!r) throw UsageError("--rotate: expected yaw,pitch,roll in degrees, got '" + a.rotate + "'");
-        rotation = rotationFromYawPitchRoll(r->x, r->y, r->z);
-    }
-    std::optional<glm::ivec2> size;
-    if (!a.size.empty()) {
-        size = parseSize(a.size, to);
-        if (!size) throw UsageError("--size: expected N or WxH with 1 ≤ N ≤ 65536, got '" + a.size + "'");
-        if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError("--size: " + s.message());
-    }
+    const Mat3 rotation = rotationOption(a.rotate, "--rotate");
+    const std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
     // Camera options: at most one way to give the focal length.
     const int focalWays = (a.hfovDeg > 0) + (a.focalPx > 0) + (a.focalMm > 0) + (a.distance > 0);
     if (focalWays > 1)
@@ -207,15 +197,23 @@ int runCrop(const CropArgs& a) {
 
     // ---- the ball's outline
     BallDetection det;
+    // A given outline must meet the photo (its bounding box overlaps the image).
+    const auto checkInFrame = [&](const char* option, Vec2 c, double r) {
+        if (c.x + r <= 0 || c.y + r <= 0 || c.x - r >= W || c.y - r >= H)
+            throw UsageError(std::string(option) + ": the outline lies wholly outside the " + std::to_string(W) + "×" +
+                             std::to_string(H) + " photo (" + a.inputs[0] + ")");
+    };
     bool detected = false;
     if (!a.circle.empty()) {
         const auto v = parseList(a.circle, "--circle", 3);
         if (!(v[2] > 0)) throw UsageError("--circle: the radius must be positive");
+        checkInFrame("--circle", Vec2(v[0], v[1]), v[2]);
         det.outline = BallOutline::circle(Vec2(v[0], v[1]), v[2]);
         det.confidence = 1;
     } else if (!a.ellipse.empty()) {
         const auto v = parseList(a.ellipse, "--ellipse", 5);
         if (!(v[2] > 0) || !(v[3] > 0)) throw UsageError("--ellipse cx,cy,a,b,angle: the semi-axes must be positive");
+        checkInFrame("--ellipse", Vec2(v[0], v[1]), std::max(v[2], v[3]));
         det.outline = BallOutline{Vec2(v[0], v[1]), std::max(v[2], v[3]), std::min(v[2], v[3]),
                                   (v[2] >= v[3] ? v[4] : v[4] + 90) * kDeg};
         det.confidence = 1;

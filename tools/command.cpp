@@ -206,6 +206,21 @@ std::optional<glm::dvec3> parseTriple(const std::string& text) {
     return glm::dvec3(v[0], v[1], v[2]);
 }
 
+Mat3 rotationOption(const std::string& value, const std::string& option) {
+    if (value.empty()) return Mat3(1.0);
+    const auto r = parseTriple(value);
+    if (!r) throw UsageError(option + ": expected yaw,pitch,roll in degrees, got '" + value + "'");
+    return rotationFromYawPitchRoll(r->x, r->y, r->z);
+}
+
+std::optional<glm::ivec2> sizeOption(const std::string& value, Layout to, const std::string& option) {
+    if (value.empty()) return std::nullopt;
+    const auto size = parseSize(value, to);
+    if (!size) throw UsageError(option + ": expected N or WxH with 1 ≤ N ≤ 65536, got '" + value + "'");
+    if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError(option + ": " + s.message());
+    return size;
+}
+
 Layout layoutOption(const std::string& value, const std::string& option) {
     if (auto l = parseLayout(value)) return *l;
     throw UsageError(option + ": unknown layout '" + value + "' (allowed: " + layoutNameList() + ")");

@@ -84,6 +84,12 @@ void writeOutput(const std::string& path, const Image& image, Layout layout, con
 std::optional<glm::ivec2> parseSize(const std::string& text, Layout layout);
 /// Parses "yaw,pitch,roll" in degrees.
 std::optional<glm::dvec3> parseTriple(const std::string& text);
+/// `--rotate`-style option: "yaw,pitch,roll" degrees → rotation (identity when empty); throws
+/// UsageError naming the option.
+Mat3 rotationOption(const std::string& value, const std::string& option);
+/// `--size` option for layout `to`: empty when not given; throws UsageError when malformed or
+/// not fitting the layout.
+std::optional<glm::ivec2> sizeOption(const std::string& value, Layout to, const std::string& option);
 /// Parses a layout name or throws UsageError naming the option and listing the allowed values.
 Layout layoutOption(const std::string& value, const std::string& option);
 Filter filterOption(const std::string& value, const std::string& option);

@@ -72,7 +72,8 @@ public:
     }
 
     std::optional<Vec3> pixelToDir(const Vec2& p) const override {
-        if (p.x < 0 || p.y < 0 || p.x > width() || p.y > height()) return std::nullopt;
+        // Written so that NaN positions fail too.
+        if (!(p.x >= 0 && p.y >= 0 && p.x <= width() && p.y <= height())) return std::nullopt;
         const int col = std::min(int(p.x / n_), width() / n_ - 1), row = std::min(int(p.y / n_), height() / n_ - 1);
         const int f = cellFace_[row * 4 + col];
         if (f < 0) return std::nullopt;
@@ -91,8 +92,10 @@ public:
         return cellFace_[(y / n_) * 4 + x / n_] >= 0;
     }
 
-    Chart chartAt(const Vec2& p) const override {
-        // The face cell containing p; outside every face, the nearest face cell.
+    Chart chartAt(const Vec2& q) const override {
+        // The face cell containing p; outside every face, the nearest face cell. A non-finite
+        // position is taken as the origin.
+        const Vec2 p = std::isfinite(q.x) && std::isfinite(q.y) ? glm::clamp(q, Vec2(-1e9), Vec2(1e9)) : Vec2(0.0);
         int col = std::clamp(int(std::floor(p.x / n_)), 0, width() / n_ - 1);
         int row = std::clamp(int(std::floor(p.y / n_)), 0, height() / n_ - 1);
         if (cellFace_[row * 4 + col] < 0) {
@@ -120,7 +123,7 @@ public:
     }
 
     double solidAngleDensity(const Vec2& p) const override {
-        if (p.x < 0 || p.y < 0 || p.x > width() || p.y > height()) return 0;
+        if (!(p.x >= 0 && p.y >= 0 && p.x <= width() && p.y <= height())) return 0;
         const int col = std::min(int(p.x / n_), width() / n_ - 1), row = std::min(int(p.y / n_), height() / n_ - 1);
         const int f = cellFace_[row * 4 + col];
         if (f < 0) return 0;
