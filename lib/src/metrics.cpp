@@ -123,6 +123,12 @@ CompareResult compareMaps(const Image& a, const Projection& projA, const Image& 
 
 CompareResult compareSameLayout(const Image& a, const Image& b, const Projection& proj) {
     Accum3 acc;
+    if (a.width != proj.width() || a.height != proj.height() || b.width != proj.width() || b.height != proj.height()) {
+        // Not comparable texel by texel: report an infinite error rather than a wrong one.
+        CompareResult bad;
+        bad.all.relRmse = bad.front.relRmse = bad.rim.relRmse = 1e300;
+        return bad;
+    }
     const int nc = std::min(colourChannels(a), colourChannels(b));
     for (int y = 0; y < proj.height(); ++y)
         for (int x = 0; x < proj.width(); ++x) {

@@ -40,7 +40,8 @@ CompareResult compareMaps(const Image& a, const Projection& projA, const Image& 
                           const Projection& projB, const CompareOptions& options = {});
 
 /// Compares two images of the same layout and size texel by texel, weighted by `proj`'s texel
-/// solid angles (the tests' exact comparison, without resampling).
+/// solid angles (the tests' exact comparison, without resampling). Images of another size than
+/// `proj` give relRmse = 1e300.
 CompareResult compareSameLayout(const Image& a, const Image& b, const Projection& proj);
 
 } // namespace sphmap
