@@ -290,3 +290,34 @@ TEST(OpenExrSamples, LatLongToCubeMatchesTheirCube) {
 }
 
 } // namespace
+
+// A source whose projection maps some directions outside its image (a mirror ball half out of
+// the photo) has no data there: the output marks them with alpha 0 instead of smearing the
+// clamped border across them.
+#include "sphmap/mirror_ball.h"
+namespace {
+TEST(Resample, PositionsOutsideTheSourceHaveNoData) {
+    // A 200×200 photo of a ball of radius 80 centred at (180, 100): its right part is cut off.
+    const auto ball = MirrorBallPhoto::orthographic(200, 200, Vec2(180, 100), 80);
+    Image photo(200, 200, 3, 0.0f);
+    for (int y = 0; y < 200; ++y)
+        for (int x = 0; x < 200; ++x)
+            for (int c = 0; c < 3; ++c) photo.at(x, y)[c] = x == 199 ? 100.0f : 1.0f;  // a bright border column
+    auto ll = make(Layout::LatLong, 128, 64);
+    for (Filter f : {Filter::Bilinear, Filter::Area}) {
+        auto out = resample(photo, ball, *ll, ResampleOptions{.filter = f, .addAlpha = true});
+        ASSERT_TRUE(out.ok()) << out.message();
+        ASSERT_EQ(out->channels, 4);
+        size_t unseen = 0, smeared = 0;
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 128; ++x) {
+                const float* v = out->at(x, y);
+                if (v[3] == 0.0f) ++unseen;
+                if (v[3] == 1.0f && v[0] > 50.0f) ++smeared;  // full alpha yet only the border's value
+            }
+        // The cut-off part is about a quarter of the disc's area, so of the sphere (equal-area).
+        EXPECT_GT(unseen, 64u * 128u / 10) << filterName(f);
+        EXPECT_LT(smeared, 64u * 128u / 100) << filterName(f);
+    }
+}
+} // namespace

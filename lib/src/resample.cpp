@@ -184,6 +184,14 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
     const auto toSource = [&](const Vec3& d) { return identity ? d : R * d; };
+    // A position outside the source image has no data (a mirror ball partly out of the photo):
+    // never read the clamped border instead.
+    const double srcW = src.width, srcH = src.height;
+    const auto lookup = [&](const Vec3& d) -> std::optional<Vec2> {
+        const auto p = srcProj.dirToPixel(toSource(d));
+        if (!p || !(p->x >= 0 && p->y >= 0 && p->x <= srcW && p->y <= srcH)) return std::nullopt;
+        return p;
+    };
 
     parallelFor(H, 8, options.threads, [&](int y0, int y1) {
         size_t clamped = 0, empty = 0;
@@ -195,7 +203,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
                 if (filter != Filter::Area) {
                     const auto d = dstProj.pixelToDir(centre);
                     if (!d) continue;
-                    const auto p = srcProj.dirToPixel(toSource(*d));
+                    const auto p = lookup(*d);
                     if (!p) {
                         ++empty;
                         continue;
@@ -213,7 +221,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
                 // sphere map's rim).
                 int nx = 1, ny = 1;
                 const Vec3 dc = dstProj.pixelToDirExtended(centre);
-                if (const auto p = srcProj.dirToPixel(toSource(dc))) {
+                if (const auto p = lookup(dc)) {
                     // The source's resolution there: its texel's longer angular side (a latlong
                     // near a pole is finer in longitude than it holds information for).
                     const int sx = std::clamp(int(p->x), 0, src.width - 1), sy = std::clamp(int(p->y), 0, src.height - 1);
@@ -248,7 +256,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
                         const double w = nx * ny == 1 ? 1.0 : dstProj.solidAngleDensity(q);
                         if (w <= 0) continue;
                         wSum += w;
-                        const auto p = srcProj.dirToPixel(toSource(*d));
+                        const auto p = lookup(*d);
                         if (!p) continue;
                         // Few samples per axis: bicubic reconstructs the source between them;
                         // with three or more, the box they span dominates and bilinear is enough.
