@@ -134,7 +134,7 @@ int runBlur(const BlurArgs& a) {
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
     const Layout from = resolveLayout(loaded, a.from, cmd);
     const Layout to = a.to.empty() ? from : layoutOption(a.to, "--to");
-    auto srcProj = makeProjection(from == Layout::CubeFaces ? Layout::CubeStrip : from, loaded.image.width, loaded.image.height);
+    auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
     if (!srcProj) throw UsageError(srcProj.message());
     glm::ivec2 outSize(loaded.image.width, loaded.image.height);
     if (!a.size.empty()) {
@@ -145,7 +145,7 @@ int runBlur(const BlurArgs& a) {
     } else if (to != from) {
         outSize = matchingSize(from, loaded.image.width, loaded.image.height, to);
     }
-    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    auto dstProj = makeProjection(to, outSize.x, outSize.y);
     if (!dstProj) throw UsageError("--size: " + dstProj.message());
 
     options.threads = globals().threads;

@@ -25,8 +25,8 @@ int runCompare(const CompareArgs& a) {
     LoadedImage la = loadInput(a.a, a.in, cmd);
     LoadedImage lb = loadInput(a.b, a.in, cmd);
     const Layout layA = resolveLayout(la, a.fromA, cmd), layB = resolveLayout(lb, a.fromB, cmd);
-    auto pa = makeProjection(layA == Layout::CubeFaces ? Layout::CubeStrip : layA, la.image.width, la.image.height);
-    auto pb = makeProjection(layB == Layout::CubeFaces ? Layout::CubeStrip : layB, lb.image.width, lb.image.height);
+    auto pa = makeProjection(layA, la.image.width, la.image.height);
+    auto pb = makeProjection(layB, lb.image.width, lb.image.height);
     if (!pa) throw UsageError(pa.message());
     if (!pb) throw UsageError(pb.message());
     CompareOptions co;

@@ -27,10 +27,10 @@ int runConvert(const ConvertArgs& a) {
 
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
     const Layout from = resolveLayout(loaded, a.from, cmd);
-    auto srcProj = makeProjection(from == Layout::CubeFaces ? Layout::CubeStrip : from, loaded.image.width, loaded.image.height);
+    auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
     if (!srcProj) throw UsageError(srcProj.message());
     const glm::ivec2 outSize = size ? *size : matchingSize(from, loaded.image.width, loaded.image.height, to);
-    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    auto dstProj = makeProjection(to, outSize.x, outSize.y);
     if (!dstProj) throw UsageError("--size: " + dstProj.message());
 
     ResampleOptions ro;

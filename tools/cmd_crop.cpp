@@ -110,6 +110,23 @@ LoadedImage loadPhotos(const CropArgs& a, const std::string& cmd) {
 
 // Two photos of one ball, the second camera turned by --rotate-2 against the first: each view
 // found and modelled on its own, then fused (fuseViews) into the first camera's frame.
+
+// The output size a ball of pixel radius R supports (a sphere map of 2R, in the layout `to`),
+// unless --size gave one.
+glm::ivec2 outputSize(double R, const std::optional<glm::ivec2>& size, Layout to) {
+    const int n = std::max(8, int(std::lround(2 * R)));
+    return size ? *size : matchingSize(Layout::Sphere, n, n, to);
+}
+
+ResampleOptions resampleOptions(Filter filter, const Mat3& rotation, const std::string& cmd) {
+    ResampleOptions ro;
+    ro.filter = filter;
+    ro.sourceFromDest = glm::transpose(rotation);  // --rotate turns the environment, as in convert
+    ro.threads = globals().threads;
+    ro.reporter = makeReporter(cmd);
+    return ro;
+}
+
 int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation, const std::optional<glm::ivec2>& size) {
     const std::string cmd = "crop";
     if (a.inputs.size() != 2) throw UsageError("--rotate-2 fuses exactly two photos, got " + std::to_string(a.inputs.size()));
@@ -147,15 +164,10 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
              << num(det->confidence, 3) << "}";
     }
     const double R = std::max(balls[0].outline().meanRadius(), balls[1].outline().meanRadius());
-    const int n = std::max(8, int(std::lround(2 * R)));
-    const glm::ivec2 outSize = size ? *size : matchingSize(Layout::Sphere, n, n, to);
-    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    const glm::ivec2 outSize = outputSize(R, size, to);
+    auto dstProj = makeProjection(to, outSize.x, outSize.y);
     if (!dstProj) throw UsageError("--size: " + dstProj.message());
-    ResampleOptions ro;
-    ro.filter = filter;
-    ro.sourceFromDest = glm::transpose(rotation);
-    ro.threads = globals().threads;
-    ro.reporter = makeReporter(cmd);
+    const ResampleOptions ro = resampleOptions(filter, rotation, cmd);
     FuseStats fs;
     const Mat3 worldFromSecond = rotationFromYawPitchRoll(r2->x, r2->y, r2->z);
     auto fused = fuseViews({BallView{&photos[0].image, &balls[0], Mat3(1.0)}, BallView{&photos[1].image, &balls[1], worldFromSecond}},
@@ -288,16 +300,11 @@ int runCrop(const CropArgs& a) {
 
     // ---- resample
     const double R = o.meanRadius();
-    const int n = std::max(8, int(std::lround(2 * R)));
-    const glm::ivec2 outSize = size ? *size : matchingSize(Layout::Sphere, n, n, to);
-    auto dstProj = makeProjection(to == Layout::CubeFaces ? Layout::CubeStrip : to, outSize.x, outSize.y);
+    const glm::ivec2 outSize = outputSize(R, size, to);
+    auto dstProj = makeProjection(to, outSize.x, outSize.y);
     if (!dstProj) throw UsageError("--size: " + dstProj.message());
-    ResampleOptions ro;
-    ro.filter = filter;
-    ro.sourceFromDest = glm::transpose(rotation);
-    ro.threads = globals().threads;
+    ResampleOptions ro = resampleOptions(filter, rotation, cmd);
     ro.addAlpha = true;
-    ro.reporter = makeReporter(cmd);
     ResampleStats stats;
     auto result = resample(photo, *ball, **dstProj, ro, &stats);
     if (!result) throw RuntimeError(result.message());
