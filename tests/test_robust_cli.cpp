@@ -32,6 +32,22 @@ const float kInf = std::numeric_limits<float>::infinity();
 
 std::string bin() { return SPHMAP_BIN; }
 
+/// For the cases run as `nobody`: a scratch folder under /tmp that an ordinary user can reach
+/// (the build folder may sit below a folder only root may enter, as a mktemp -d clone does), with
+/// a copy of the binary in it. Returns the folder; the binary is FOLDER/bin/sphmap.
+std::string publicScratch(const std::string& name) {
+    const fs::path dir = fs::temp_directory_path() / ("sphmap-public-" + name + "-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir / "bin");
+    const auto rx = fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                    fs::perms::others_exec;
+    fs::permissions(dir, rx);
+    fs::permissions(dir / "bin", rx);
+    fs::copy_file(bin(), dir / "bin" / "sphmap", fs::copy_options::overwrite_existing);
+    fs::permissions(dir / "bin" / "sphmap", rx);
+    return dir.string();
+}
+
 /// Whatever happened, the process ended by itself: no signal, no abort, no uncaught exception.
 void expectNoCrash(const test::CommandResult& r, const std::string& what) {
     EXPECT_LT(r.exitCode, 128) << what << "\n" << r.output;
@@ -184,12 +200,12 @@ TEST(RobustFiles, MissingUnreadableDirectoryEmptyTextAndGarbage) {
 
 TEST(RobustFiles, UnreadableFileAsAnOrdinaryUser) {
     // root reads everything, so the permission case runs the binary as nobody (setpriv, util-linux).
-    const std::string dir = test::scratch("robust_unreadable");
+    const std::string dir = publicScratch("unreadable");
     write(dir + "/secret.exr", gradientMap(32, 16));
     fs::permissions(dir + "/secret.exr", fs::perms::owner_write);
-    fs::permissions(dir, fs::perms::all);
     const std::string prefix = geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
-    const auto r = test::run(prefix + bin() + " info " + dir + "/secret.exr");
+    const auto r = test::run(prefix + dir + "/bin/sphmap info " + dir + "/secret.exr");
+    fs::remove_all(dir);
     expectNoCrash(r, "unreadable");
     EXPECT_EQ(r.exitCode, 1) << r.output;
     EXPECT_NE(r.output.find("permission denied (" + dir + "/secret.exr)"), std::string::npos) << r.output;
@@ -584,7 +600,7 @@ TEST(RobustOptions, CircleOffTheImageIsRefusedOrCropped) {
 // ---------------------------------------------------------------- outputs
 
 TEST(RobustOutputs, UnwritableFolderAsAnOrdinaryUser) {
-    const std::string dir = test::scratch("robust_unwritable");
+    const std::string dir = publicScratch("unwritable");
     const std::string in = dir + "/in.exr";
     write(in, gradientMap(64, 32));
     fs::create_directories(dir + "/ro");
@@ -595,7 +611,7 @@ TEST(RobustOutputs, UnwritableFolderAsAnOrdinaryUser) {
                                      fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
     const std::string prefix = geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
     for (const char* out : {"/ro/o.exr", "/ro/o.png", "/ro/o.hdr"}) {
-        const auto r = test::run(prefix + bin() + " convert " + in + " -o " + dir + out + " --to sphere -q");
+        const auto r = test::run(prefix + dir + "/bin/sphmap convert " + in + " -o " + dir + out + " --to sphere -q");
         expectNoCrash(r, out);
         EXPECT_EQ(r.exitCode, 1) << r.output;
         EXPECT_NE(r.output.find(dir + out), std::string::npos) << r.output;
@@ -609,6 +625,7 @@ TEST(RobustOutputs, UnwritableFolderAsAnOrdinaryUser) {
     expectExit("convert " + in + " -o " + dir + "/isdir.exr --to sphere -q", 1, "is a directory");
     expectExit("convert " + in + " -o " + dir + "/o.xyz --to sphere -q", 1, "unknown output format '.xyz'");
     expectExit("convert " + in + " -o '' --to sphere -q", 1, "");
+    fs::remove_all(dir);
 }
 
 TEST(RobustOutputs, DiskFullFailsWithoutAPartialFile) {
