@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fast_kernels.h"
 #include "projection_impl.h"
 
 namespace sphmap {
@@ -42,6 +43,30 @@ bool Projection::texelValid(int x, int y) const {
 
 Chart Projection::chartAt(const Vec2&) const { return Chart{0, 0, width_, height_}; }
 
+void Projection::rowToDirs(double x0, double step, double y, int count, double* dx, double* dy, double* dz,
+                           std::uint8_t* valid) const {
+    for (int i = 0; i < count; ++i) {
+        const auto d = pixelToDir(Vec2(x0 + i * step, y));
+        const Vec3 v = d ? *d : Vec3(0, 0, 1);
+        dx[i] = v.x;
+        dy[i] = v.y;
+        dz[i] = v.z;
+        valid[i] = d.has_value();
+    }
+}
+
+void Projection::dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
+                              std::uint8_t* flags) const {
+    const double w = width(), h = height();
+    for (int i = 0; i < count; ++i) {
+        const auto p = dirToPixel(Vec3(dx[i], dy[i], dz[i]));
+        px[i] = p ? p->x : 0.0;
+        py[i] = p ? p->y : 0.0;
+        // A position outside the image has no data (a mirror ball partly out of the photo).
+        flags[i] = p && p->x >= 0 && p->y >= 0 && p->x <= w && p->y <= h;
+    }
+}
+
 glm::ivec2 Projection::resolveTexel(int x, int y, const Chart& chart) const {
     if (chart.contains(x, y) && texelValid(x, y)) return {x, y};
     // Across a seam: continue the chart's parametrisation to the virtual texel's centre, find
@@ -68,6 +93,18 @@ glm::ivec2 Projection::resolveTexel(int x, int y, const Chart& chart) const {
         if (found.x >= 0) return found;
     }
     return {std::clamp(x, chart.x0, chart.x1 - 1), std::clamp(y, chart.y0, chart.y1 - 1)};
+}
+
+void redoExactly(const Projection& proj, int count, const double* dx, const double* dy, const double* dz, double* px,
+                 double* py, std::uint8_t* flags) {
+    if (std::find(flags, flags + count, fast::kRedo) == flags + count) return;  // the common case
+    for (int i = 0; i < count; ++i) {
+        if (flags[i] != fast::kRedo) continue;
+        const auto p = proj.dirToPixel(Vec3(dx[i], dy[i], dz[i]));
+        px[i] = p ? p->x : 0.0;
+        py[i] = p ? p->y : 0.0;
+        flags[i] = p ? fast::kOnMap : fast::kNoTexel;
+    }
 }
 
 std::string_view layoutName(Layout layout) {

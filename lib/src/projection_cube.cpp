@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 
+#include "fast_kernels.h"
 #include "projection_impl.h"
 
 namespace sphmap {
@@ -43,6 +44,12 @@ std::array<Placement, 6> placementsFor(Layout layout) {
     default: return {{{0, 0, false}, {0, 1, false}, {0, 2, false}, {0, 3, false}, {0, 4, false}, {0, 5, false}}};
     }
 }
+
+// Edge directions are placed this fraction of a face inside their face (toImage). A nudge that
+// survives float rounding (≥ 3.6e-7 of a face at six faces' height) moves an edge direction's
+// round trip by ≥ 3.6e-7 rad, over the 1e-7 rad test_stress_projection asserts in double; so it
+// stays at 1e-9 (docs/reliability.md, Open).
+constexpr double kEdgeNudge = 1e-9;
 
 // F(x, y) = atan2(x·y, sqrt(x² + y² + 1)): solid angle of the face rectangle [0,x]×[0,y].
 double cornerSolidAngle(double x, double y) { return std::atan2(x * y, std::sqrt(x * x + y * y + 1.0)); }
@@ -90,6 +97,54 @@ public:
     bool texelValid(int x, int y) const override {
         if (x < 0 || y < 0 || x >= width() || y >= height()) return false;
         return cellFace_[(y / n_) * 4 + x / n_] >= 0;
+    }
+
+    void rowToDirs(double x0, double step, double y, int count, double* dx, double* dy, double* dz,
+                   std::uint8_t* valid) const override {
+        const int row = std::clamp(int(y / n_), 0, height() / n_ - 1);
+        const int cols = width() / n_;
+        for (int i = 0; i < count; ++i) {
+            const double x = x0 + i * step;
+            const int f = cellFace_[row * 4 + std::clamp(int(x / n_), 0, cols - 1)];
+            if (f < 0) {
+                dx[i] = dy[i] = 0;
+                dz[i] = 1;
+                valid[i] = 0;
+                continue;
+            }
+            const FaceAxes& fa = kFaces[f];
+            const Vec2 ab = faceCoords(f, Vec2(x, y));
+            const double vx = fa.c.x + ab.x * fa.u.x + ab.y * fa.v.x, vy = fa.c.y + ab.x * fa.u.y + ab.y * fa.v.y,
+                         vz = fa.c.z + ab.x * fa.u.z + ab.y * fa.v.z;
+            const double inv = 1.0 / std::sqrt(vx * vx + vy * vy + vz * vz);  // length in [1, √3]
+            dx[i] = vx * inv;
+            dy[i] = vy * inv;
+            dz[i] = vz * inv;
+            valid[i] = 1;
+        }
+    }
+
+    void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
+                      std::uint8_t* flags) const override {
+        constexpr int kBlock = 256;
+        std::uint8_t face[kBlock];
+        for (int i0 = 0; i0 < count; i0 += kBlock) {
+            const int m = std::min(kBlock, count - i0);
+            fast::cubeDirsToFaces(m, {dx + i0, dy + i0, dz + i0}, px + i0, py + i0, face, flags + i0, n_);
+            for (int j = 0; j < m; ++j) {
+                const int i = i0 + j;
+                if (flags[i] != fast::kOnMap) continue;
+                const Vec2 p = toImage(face[j], px[i], py[i]);
+                px[i] = p.x;
+                py[i] = p.y;
+                // Interior: the 2×2 texels from floor(p − 0.5) lie in p's face cell.
+                const Placement& pl = place_[face[j]];
+                const double fx = std::floor(p.x - 0.5), fy = std::floor(p.y - 0.5);
+                const double cx = pl.col * n_, cy = pl.row * n_;
+                if (fx >= cx && fx + 1 < cx + n_ && fy >= cy && fy + 1 < cy + n_) flags[i] = fast::kInterior;
+            }
+        }
+        redoExactly(*this, count, dx, dy, dz, px, py, flags);
     }
 
     Chart chartAt(const Vec2& q) const override {
@@ -157,7 +212,7 @@ private:
             ly = n_ - ly;
         }
         // Keep the position inside the face's cell (a boundary direction lands on its own face).
-        const double eps = 1e-9 * n_;
+        const double eps = kEdgeNudge * n_;
         lx = std::clamp(lx, 0.0, n_ - eps);
         ly = std::clamp(ly, 0.0, n_ - eps);
         return Vec2(place_[f].col * n_ + lx, place_[f].row * n_ + ly);

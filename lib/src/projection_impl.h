@@ -15,6 +15,11 @@ std::unique_ptr<Projection> makeCubeProjection(Layout layout, int width, int hei
 /// covers (the face a virtual texel next to it belongs to).
 Vec3 pixelToDirExtendedInChart(const Projection& proj, const Vec2& pixel, const Chart& chart);
 
+/// After a fast::*DirsToPixels kernel: the lanes it flagged kRedo (not an ordinary finite
+/// direction) through the exact dirToPixel.
+void redoExactly(const Projection& proj, int count, const double* dx, const double* dy, const double* dz, double* px,
+                 double* py, std::uint8_t* flags);
+
 /// Area of the part of rectangle [x0,x1]×[y0,y1] inside the disc of radius r at the origin.
 double rectDiscArea(double x0, double x1, double y0, double y1, double r);
 

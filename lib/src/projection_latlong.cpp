@@ -2,7 +2,9 @@
 // u = 0.5 − atan2(x, z)/(2π), v = 0.5 − lat/π, v = 0 the top row; the centre is +z, +x at u = 0.25.
 #include <cmath>
 #include <numbers>
+#include <vector>
 
+#include "fast_kernels.h"
 #include "projection_impl.h"
 
 namespace sphmap {
@@ -13,7 +15,14 @@ constexpr double kPi = std::numbers::pi;
 
 class LatLongProjection final : public Projection {
 public:
-    LatLongProjection(int w, int h) : Projection(w, h), w_(w), h_(h) {}
+    LatLongProjection(int w, int h) : Projection(w, h), w_(w), h_(h), sinLon_(w), cosLon_(w) {
+        // The longitudes of the texel centres, for rowToDirs (the same values pixelToDir computes).
+        for (int x = 0; x < w; ++x) {
+            const double lon = (0.5 - (x + 0.5) / w_) * 2 * kPi;
+            sinLon_[x] = std::sin(lon);
+            cosLon_[x] = std::cos(lon);
+        }
+    }
     bool chartsAreFull() const override { return true; }
     Layout layout() const override { return Layout::LatLong; }
 
@@ -43,6 +52,33 @@ public:
 
     bool texelValid(int x, int y) const override { return x >= 0 && y >= 0 && x < w_ && y < h_; }
 
+    void rowToDirs(double x0, double step, double y, int count, double* dx, double* dy, double* dz,
+                   std::uint8_t* valid) const override {
+        const double lat = (0.5 - y / h_) * kPi;
+        const double c = std::cos(lat), s = std::sin(lat);
+        const int xi = int(std::floor(x0));
+        if (step == 1.0 && x0 - xi == 0.5 && xi >= 0 && xi + count <= w_) {
+            // Texel centres: the longitudes' sines and cosines are tabulated.
+            const double* sl = sinLon_.data() + xi;
+            const double* cl = cosLon_.data() + xi;
+            for (int i = 0; i < count; ++i) {
+                dx[i] = sl[i] * c;
+                dy[i] = s;
+                dz[i] = cl[i] * c;
+                valid[i] = 1;
+            }
+            return;
+        }
+        fast::latlongRowToDirs(count, x0, step, w_, c, s, dx, dy, dz);
+        for (int i = 0; i < count; ++i) valid[i] = 1;
+    }
+
+    void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
+                      std::uint8_t* flags) const override {
+        fast::latlongDirsToPixels(count, {dx, dy, dz}, {px, py, flags}, w_, h_);
+        redoExactly(*this, count, dx, dy, dz, px, py, flags);
+    }
+
     double texelSolidAngle(int, int y) const override {
         // ΔΩ = Δφ · (sin lat_top − sin lat_bottom)
         const double top = (0.5 - double(y) / h_) * kPi, bottom = (0.5 - double(y + 1) / h_) * kPi;
@@ -57,6 +93,7 @@ public:
 
 private:
     int w_, h_;
+    std::vector<double> sinLon_, cosLon_;
 };
 
 } // namespace

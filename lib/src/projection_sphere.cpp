@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fast_kernels.h"
 #include "projection_impl.h"
 
 namespace sphmap {
@@ -57,6 +58,17 @@ public:
         if (x < 0 || y < 0 || x >= n_ || y >= n_) return false;
         const double dx = x + 0.5 - half_, dy = y + 0.5 - half_;
         return dx * dx + dy * dy <= half_ * half_;
+    }
+
+    void rowToDirs(double x0, double step, double y, int count, double* dx, double* dy, double* dz,
+                   std::uint8_t* valid) const override {
+        fast::sphereRowToDirs(count, x0, step, y, n_, dx, dy, dz, valid);
+    }
+
+    void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
+                      std::uint8_t* flags) const override {
+        fast::sphereDirsToPixels(count, {dx, dy, dz}, {px, py, flags}, n_);
+        redoExactly(*this, count, dx, dy, dz, px, py, flags);
     }
 
     double texelSolidAngle(int x, int y) const override {

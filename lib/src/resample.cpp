@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <immintrin.h>
+#include <cstdlib>
 #include <cmath>
 #include <vector>
 
@@ -120,6 +122,141 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
     return clamped;
 }
 
+// ---- The fast path for the point filters: the destination in tiles of kTile × kTile texels (a
+// tile's source footprint stays in cache), per tile row one batch of directions from the
+// destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixels), then a
+// direct bilinear/nearest read where the source says the 2×2 neighbourhood is interior, and the
+// seam-aware sampler elsewhere.
+constexpr int kTile = 64;
+
+struct SpanBuffers {
+    double dx[kTile], dy[kTile], dz[kTile], px[kTile], py[kTile];
+    std::uint8_t valid[kTile], flags[kTile];
+};
+
+constexpr std::uint8_t kOffMap = 4;  // span flag: the destination texel is not on the destination map
+
+// Directions of `count` positions of one destination row (x0 + i·step, y), turned into the source
+// frame, and their source positions. flags: 0 no source data (dirsToPixels gives 0 for positions
+// outside the source image too), 1 on the source map, 2 interior, kOffMap off the destination map.
+inline void mapSpan(const Projection& dstProj, const Projection& srcProj, const Mat3* R, double x0, double step, double y,
+                    int count, SpanBuffers& b) {
+    dstProj.rowToDirs(x0, step, y, count, b.dx, b.dy, b.dz, b.valid);
+    if (R) {
+        const Mat3& m = *R;
+        for (int i = 0; i < count; ++i) {
+            const double x = b.dx[i], yy = b.dy[i], z = b.dz[i];
+            b.dx[i] = m[0][0] * x + m[1][0] * yy + m[2][0] * z;
+            b.dy[i] = m[0][1] * x + m[1][1] * yy + m[2][1] * z;
+            b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
+        }
+    }
+    srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+    for (int i = 0; i < count; ++i) b.flags[i] = b.valid[i] ? b.flags[i] : kOffMap;
+}
+
+// Bilinear read of the 2×2 texels at floor(p − 0.5), all inside one chart (flag 2), for any
+// channel count; out gets nc values.
+inline void bilinearInterior(const Image& src, double px, double py, float* out) {
+    const double fx = px - 0.5, fy = py - 0.5;
+    const int x0 = int(fx), y0 = int(fy);  // fx, fy ≥ 0 for interior positions
+    const float ax = float(fx - x0), ay = float(fy - y0);
+    const int c = src.channels;
+    const float* v00 = src.at(x0, y0);
+    const float* v01 = v00 + size_t(src.width) * c;
+    for (int k = 0; k < c; ++k) {
+        const float top = v00[k] + ax * (v00[c + k] - v00[k]);
+        const float bot = v01[k] + ax * (v01[c + k] - v01[k]);
+        out[k] = top + ay * (bot - top);
+    }
+}
+
+// One destination tile with a point filter. NC: the source's channel count when 3 or 4 (SSE
+// reads of four floats per texel), 0 for any. Every destination texel of the tile is written.
+template <int NC, Filter F>
+void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, const Projection& dstProj, const Mat3* R,
+                   bool addAlpha, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
+    SpanBuffers buf[2];
+    const int nc = src.channels, outNc = dst.channels;
+    const int count = tx1 - tx0;
+    const size_t rowStride = size_t(src.width) * nc;
+    // Software pipeline: the next row's positions are computed before this row is read (the
+    // gather's loads then overlap the next batch's arithmetic).
+    mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, ty0 + 0.5, count, buf[0]);
+    // A four-float read at p is safe while p + 4 ≤ end (the 3-channel reads take one float more).
+    const float* const srcEnd = src.pixels.data() + src.pixels.size();
+    float v[kMaxChannels];
+    for (int y = ty0; y < ty1; ++y) {
+        const SpanBuffers& b = buf[(y - ty0) & 1];
+        if (y + 1 < ty1) {
+            SpanBuffers& next = buf[(y + 1 - ty0) & 1];
+            mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, y + 1.5, count, next);
+        }
+        float* out = dst.at(tx0, y);
+        for (int i = 0; i < count; ++i, out += outNc) {
+            const std::uint8_t flag = b.flags[i];
+            // Four lanes may be stored when out has four channels or is not the span's last
+            // texel (its fourth lane lands on the next texel, written right after).
+            const bool store4 = outNc == 4 || i + 1 < count;
+            if (flag == 2 && (NC == 3 || NC == 4) && F != Filter::Bicubic) {
+                const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;
+                const int x0 = int(fx), y0 = int(fy);  // fx, fy ≥ 0 for interior positions
+                const float* v00 = src.pixels.data() + size_t(y0) * rowStride + size_t(x0) * NC;
+                __m128 r;
+                if (F == Filter::Nearest) {
+                    const float* t = v00 + (fx - x0 >= 0.5 ? NC : 0) + (fy - y0 >= 0.5 ? rowStride : 0);
+                    if (t + 4 > srcEnd) goto slow;
+                    r = _mm_loadu_ps(t);
+                } else {
+                    const float* v01 = v00 + rowStride;
+                    if (v01 + NC + 4 > srcEnd) goto slow;
+                    const __m128 ax = _mm_set1_ps(float(fx - x0)), ay = _mm_set1_ps(float(fy - y0));
+                    const __m128 a = _mm_loadu_ps(v00), c = _mm_loadu_ps(v00 + NC);
+                    const __m128 d = _mm_loadu_ps(v01), e = _mm_loadu_ps(v01 + NC);
+                    const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(c, a)));
+                    const __m128 bot = _mm_add_ps(d, _mm_mul_ps(ax, _mm_sub_ps(e, d)));
+                    r = _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+                }
+                if (store4) _mm_storeu_ps(out, r);
+                else {
+                    alignas(16) float t4[4];
+                    _mm_store_ps(t4, r);
+                    for (int c = 0; c < NC; ++c) out[c] = t4[c];
+                }
+                if (addAlpha) out[3] = 1.0f;
+                continue;
+            }
+        slow:
+            if (flag == 0 || flag == kOffMap) {
+                for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
+                empty += flag == 0;
+                continue;
+            }
+            const Vec2 p(b.px[i], b.py[i]);
+            if (F == Filter::Bilinear) {
+                if (flag == 2) bilinearInterior(src, p.x, p.y, v);
+                else sampleBilinear(src, srcProj, p, v);
+            } else if (F == Filter::Nearest) {
+                sampleNearest(src, srcProj, p, v);
+            } else {
+                clamped += sampleBicubic(src, srcProj, p, v);
+            }
+            for (int c = 0; c < nc; ++c) out[c] = v[c];
+            if (addAlpha) out[3] = 1.0f;
+        }
+    }
+}
+
+template <Filter F>
+void fastPointTileAnyNc(Image& dst, const Image& src, const Projection& srcProj, const Projection& dstProj, const Mat3* R,
+                        bool addAlpha, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
+    switch (src.channels) {
+    case 3: return fastPointTile<3, F>(dst, src, srcProj, dstProj, R, addAlpha, tx0, tx1, ty0, ty1, clamped, empty);
+    case 4: return fastPointTile<4, F>(dst, src, srcProj, dstProj, R, addAlpha, tx0, tx1, ty0, ty1, clamped, empty);
+    default: return fastPointTile<0, F>(dst, src, srcProj, dstProj, R, addAlpha, tx0, tx1, ty0, ty1, clamped, empty);
+    }
+}
+
 } // namespace
 
 std::optional<Filter> parseFilter(std::string_view name) {
@@ -170,19 +307,47 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     const int W = dstProj.width(), H = dstProj.height();
     const bool addAlpha = options.addAlpha && !src.hasAlpha() && src.channels == 3;
     const int nc = src.channels, outNc = addAlpha ? 4 : nc;
-    // Reuse the destination's storage when it has the right size (no allocation, no page
-    // faults on repeated calls).
-    if (dst.width != W || dst.height != H || dst.channels != outNc || dst.pixels.size() != size_t(W) * H * outNc)
-        dst = Image(W, H, outNc, 0.0f);
-    else
-        std::fill(dst.pixels.begin(), dst.pixels.end(), 0.0f);
     const Mat3 R = options.sourceFromDest;
     const bool identity = R == Mat3(1.0);
     const Filter filter = options.filter;
     const int maxSub = std::clamp(options.maxAreaSamples, 1, 256);
+    const bool fastPoint = !options.exact && filter != Filter::Area;
+    // Reuse the destination's storage when it has the right size (no allocation, no page
+    // faults on repeated calls). The fast path writes every texel, zeros included.
+    if (dst.width != W || dst.height != H || dst.channels != outNc || dst.pixels.size() != size_t(W) * H * outNc)
+        dst = Image(W, H, outNc, 0.0f);
+    else if (!fastPoint)
+        std::fill(dst.pixels.begin(), dst.pixels.end(), 0.0f);
 
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
+    if (fastPoint) {
+        const int tilesY = (H + kTile - 1) / kTile;
+        const Mat3* Rp = identity ? nullptr : &R;
+        parallelFor(tilesY, 1, options.threads, [&](int t0, int t1) {
+            size_t clamped = 0, empty = 0;
+            for (int t = t0; t < t1; ++t) {
+                const int ty0 = t * kTile, ty1 = std::min(H, ty0 + kTile);
+                for (int tx0 = 0; tx0 < W; tx0 += kTile) {
+                    const int tx1 = std::min(W, tx0 + kTile);
+                    switch (filter) {
+                    case Filter::Nearest: fastPointTileAnyNc<Filter::Nearest>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
+                    case Filter::Bicubic: fastPointTileAnyNc<Filter::Bicubic>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
+                    default: fastPointTileAnyNc<Filter::Bilinear>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
+                    }
+                }
+                const int done = rowsDone += ty1 - ty0;
+                options.reporter.step("resample", double(done) / H);
+            }
+            clampedTotal += clamped;
+            emptyTotal += empty;
+        });
+        if (stats) {
+            stats->negativeClamped = clampedTotal;
+            stats->emptyTexels = emptyTotal;
+        }
+        return {};
+    }
     const auto toSource = [&](const Vec3& d) { return identity ? d : R * d; };
     // A position outside the source image has no data (a mirror ball partly out of the photo):
     // never read the clamped border instead.

@@ -7,6 +7,7 @@
 #include <glm/glm.hpp>
 
 #include <cmath>
+#include <cstdint>
 
 #include <memory>
 #include <optional>
@@ -68,6 +69,19 @@ public:
     virtual bool chartsAreFull() const { return false; }
     /// Total solid angle the map covers (4π for all full-sphere layouts).
     virtual double coverage() const { return 4.0 * 3.14159265358979323846; }
+
+    /// Batch forms for the resampler's fast path (one virtual call per span, structure of
+    /// arrays). Unit directions at the image positions (x0 + i·step, y), i < count, all inside
+    /// the image: pixelToDir's values (up to rounding, see lib/src/fast_kernels.h) where
+    /// valid[i] = 1; valid[i] = 0 and the direction +z where pixelToDir is empty.
+    virtual void rowToDirs(double x0, double step, double y, int count, double* dx, double* dy, double* dz,
+                           std::uint8_t* valid) const;
+    /// dirToPixel of count directions (any length but zero): px, py, and flags[i] = 0 (no
+    /// texel, or a position outside the image [0, W]×[0, H]), 1 (on the map) or 2 (on the map, and the four texels floor(p − 0.5) + {0,1}² are
+    /// valid and in one chart: a bilinear lookup needs no seam handling). The layouts of this
+    /// library agree with dirToPixel to about 1e-12 of the image size; this default calls it.
+    virtual void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
+                              std::uint8_t* flags) const;
 
     /// The texel holding the data for integer texel (x, y) as seen from `chart`: (x, y) itself
     /// when it lies in the chart and is valid, otherwise the texel across the seam.

@@ -1,0 +1,213 @@
+// The resampler's batch path (Projection::rowToDirs / dirsToPixels, vectorised kernels with
+// polynomial atan2/sin/cos, direct bilinear reads) against the exact scalar path, for every
+// layout the batch path serves, with the AVX2 and the portable kernels: positions, directions,
+// interior flags, and whole resamples of a random map with and without rotation, at seams,
+// poles and rims.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "../lib/src/fast_kernels.h"
+#include "sphmap/resample.h"
+
+using namespace sphmap;
+
+namespace {
+
+const std::vector<Layout> kFastLayouts = {Layout::Sphere, Layout::LatLong, Layout::Angular, Layout::CubeStrip, Layout::CrossH, Layout::CrossV};
+
+std::unique_ptr<Projection> makeN(Layout l, int n) {
+    const glm::ivec2 s = layoutSizeFor(l, n);
+    return std::move(makeProjection(l, s.x, s.y).value());
+}
+
+// Random unit directions plus the places where the layouts are singular or have seams: the
+// axes, the latlong seam (x = 0, z < 0) and poles, the sphere map's rim (−z and near it), cube
+// edges and corners, and tiny or huge lengths.
+std::vector<Vec3> testDirections(int randomCount) {
+    std::vector<Vec3> d;
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < randomCount; ++i) d.push_back(glm::normalize(Vec3(g(rng), g(rng), g(rng))));
+    for (int a = 0; a < 3; ++a)
+        for (double s : {1.0, -1.0}) {
+            Vec3 v(0.0);
+            v[a] = s;
+            d.push_back(v);
+        }
+    for (double e : {1e-3, 1e-6, 1e-9, 1e-12, 0.0}) {
+        d.push_back(glm::normalize(Vec3(e, 0, -1)));   // the sphere map's rim, the latlong seam
+        d.push_back(glm::normalize(Vec3(-e, 0.3, -1)));
+        d.push_back(glm::normalize(Vec3(e, 1, e)));    // near the poles
+        d.push_back(glm::normalize(Vec3(-e, -1, 0)));
+        d.push_back(glm::normalize(Vec3(1, 1, e)));    // cube edges and a corner
+        d.push_back(glm::normalize(Vec3(1 + e, -1, 1)));
+        d.push_back(glm::normalize(Vec3(-1, 1 - e, -1)));
+    }
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int i = 0; i < 2000; ++i) {  // on cube edges: two components of equal magnitude
+        const double a = u(rng), s1 = u(rng) < 0 ? -1 : 1, s2 = u(rng) < 0 ? -1 : 1;
+        d.push_back(glm::normalize(Vec3(s1, s2, a)));
+        d.push_back(glm::normalize(Vec3(a, s1, s2)));
+        d.push_back(glm::normalize(Vec3(s2, a, s1)));
+    }
+    d.push_back(Vec3(3e-200, -2e-200, 1e-200));  // lengths for safeNormalize's slow path
+    d.push_back(Vec3(1e200, 1e200, -1e200));
+    return d;
+}
+
+// Positions: dirsToPixels against dirToPixel at 16384 texels per layout unit (a latlong 32768
+// wide), where the issue asks for agreement well under 1e-3 of a texel. Bound 1e-6 px: the
+// polynomials are good to 3e-13 rad, 6e-10 px at this size, and the rest is rounding.
+void checkPositions(bool avx2) {
+    const bool on = fast::useAvx2(avx2);
+    const std::vector<Vec3> dirs = testDirections(100000);
+    const int n = int(dirs.size());
+    std::vector<double> dx(n), dy(n), dz(n), px(n), py(n);
+    std::vector<std::uint8_t> flags(n);
+    for (int i = 0; i < n; ++i) {
+        dx[i] = dirs[i].x;
+        dy[i] = dirs[i].y;
+        dz[i] = dirs[i].z;
+    }
+    for (Layout l : kFastLayouts)
+        for (int size : {16384, 97}) {
+            auto proj = makeN(l, l == Layout::CubeStrip || l == Layout::CrossH || l == Layout::CrossV ? size / 4 : size);
+            proj->dirsToPixels(n, dx.data(), dy.data(), dz.data(), px.data(), py.data(), flags.data());
+            double worst = 0;
+            int interiorWrong = 0;
+            for (int i = 0; i < n; ++i) {
+                const auto p = proj->dirToPixel(dirs[i]);
+                ASSERT_EQ(p.has_value(), flags[i] != 0) << layoutName(l) << " direction " << i;
+                if (!p) continue;
+                double ex = std::abs(p->x - px[i]);
+                if (l == Layout::LatLong) ex = std::min(ex, proj->width() - ex);  // the u seam: 0 ≡ W
+                const double e = std::max(ex, std::abs(p->y - py[i]));
+                worst = std::max(worst, e);
+                // An interior flag promises four valid texels in the chart of the position.
+                if (flags[i] == 2) {
+                    const int x0 = int(std::floor(px[i] - 0.5)), y0 = int(std::floor(py[i] - 0.5));
+                    const Chart c = proj->chartAt(Vec2(px[i], py[i]));
+                    for (int k = 0; k < 4; ++k) {
+                        const int x = x0 + (k & 1), y = y0 + (k >> 1);
+                        if (!c.contains(x, y) || !proj->texelValid(x, y)) ++interiorWrong;
+                    }
+                }
+            }
+            std::printf("%s %s %dpx: max position difference %.3g px\n", on ? "avx2" : "portable",
+                        std::string(layoutName(l)).c_str(), proj->width(), worst);
+            EXPECT_LT(worst, 1e-6) << layoutName(l) << " " << proj->width();
+            EXPECT_EQ(interiorWrong, 0) << layoutName(l);
+        }
+    fast::useAvx2(true);
+}
+
+TEST(FastPath, PositionsAgreeWithTheExactPathAvx2) { checkPositions(true); }
+TEST(FastPath, PositionsAgreeWithTheExactPathPortable) { checkPositions(false); }
+
+// Directions: rowToDirs against pixelToDir on every row of odd and even sizes, at texel centres
+// and at a sub-texel lattice (the area filter's sub-samples). Bound 1e-12 rad: the sin/cos
+// polynomials are good to 1e-13, the rest is rounding of unit vectors (1e-16 each).
+void checkDirections(bool avx2) {
+    const bool on = fast::useAvx2(avx2);
+    for (Layout l : kFastLayouts)
+        for (int size : {33, 64}) {
+            auto proj = makeN(l, size);
+            const int W = proj->width(), H = proj->height();
+            double worst = 0;
+            std::vector<double> rows = {0.0, H * 0.25 + 0.3, double(H)};
+            for (int yi = 0; yi < H; ++yi) rows.push_back(yi + 0.5);
+            for (auto [x0, step] : {std::pair{0.5, 1.0}, std::pair{0.125, 0.25}, std::pair{1.0 / 6, 1.0 / 3}}) {
+                int m = 0;
+                while (x0 + m * step <= W - 1e-9) ++m;
+                std::vector<double> dx(m), dy(m), dz(m);
+                std::vector<std::uint8_t> valid(m);
+                for (double y : rows) {
+                    proj->rowToDirs(x0, step, y, m, dx.data(), dy.data(), dz.data(), valid.data());
+                    for (int i = 0; i < m; ++i) {
+                        const Vec2 p(x0 + i * step, y);
+                        const auto d = proj->pixelToDir(p);
+                        ASSERT_EQ(d.has_value(), valid[i] != 0) << layoutName(l) << " at " << p.x << ", " << p.y;
+                        if (!d) continue;
+                        worst = std::max(worst, glm::length(*d - Vec3(dx[i], dy[i], dz[i])));
+                    }
+                }
+            }
+            std::printf("%s %s %d: max direction difference %.3g\n", on ? "avx2" : "portable", std::string(layoutName(l)).c_str(),
+                        W, worst);
+            EXPECT_LT(worst, 1e-12) << layoutName(l);
+        }
+    fast::useAvx2(true);
+}
+
+TEST(FastPath, DirectionsAgreeWithTheExactPathAvx2) { checkDirections(true); }
+TEST(FastPath, DirectionsAgreeWithTheExactPathPortable) { checkDirections(false); }
+
+// Whole resamples of a random map (values in [0, 1), every texel independent: the worst case for
+// a position error) through every layout pair, with and without a rotation: bilinear and
+// bicubic agree with the exact path to 1e-5 (position differences of 1e-9 texel move a value
+// by 1e-9; the rest is float rounding of the same formula); nearest may pick the other texel
+// only where the position lies within rounding of a texel edge (frequent between sizes of
+// rational ratio: 80 → 72 texels puts every ninth centre on an edge).
+TEST(FastPath, ResampleAgreesWithTheExactPath) {
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (Layout from : kFastLayouts) {
+        auto src = makeN(from, 40);
+        Image img(src->width(), src->height(), 3);
+        for (float& v : img.pixels) v = u(rng);
+        for (Layout to : kFastLayouts)
+            for (bool rotate : {false, true}) {
+                auto dst = makeN(to, 36);
+                ResampleOptions o;
+                if (rotate) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
+                for (Filter f : {Filter::Bilinear, Filter::Nearest, Filter::Bicubic}) {
+                    o.filter = f;
+                    o.exact = false;
+                    ResampleStats sf, se;
+                    auto fast = resample(img, *src, *dst, o, &sf);
+                    o.exact = true;
+                    auto exact = resample(img, *src, *dst, o, &se);
+                    ASSERT_TRUE(fast.ok() && exact.ok());
+                    double worst = 0;
+                    size_t unexplained = 0;
+                    for (int y = 0; y < dst->height(); ++y)
+                        for (int x = 0; x < dst->width(); ++x)
+                            for (int c = 0; c < 3; ++c) {
+                                const double d = std::abs(double(fast->at(x, y)[c]) - exact->at(x, y)[c]);
+                                if (f != Filter::Nearest) {
+                                    worst = std::max(worst, d);
+                                    continue;
+                                }
+                                if (d == 0) continue;
+                                // Nearest may differ only where the exact position lies within
+                                // rounding (1e-9 px) of a texel edge: the choice there is arbitrary.
+                                const auto dir = dst->pixelToDir(Vec2(x + 0.5, y + 0.5));
+                                const auto p = src->dirToPixel(o.sourceFromDest * *dir);
+                                const double ex = std::abs(p->x - std::round(p->x)), ey = std::abs(p->y - std::round(p->y));
+                                if (std::min(ex, ey) > 1e-9) ++unexplained;
+                            }
+                    const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
+                                             std::string(filterName(f)) + (rotate ? " rotated" : "");
+                    EXPECT_EQ(sf.emptyTexels, se.emptyTexels) << what;
+                    if (f == Filter::Nearest) EXPECT_EQ(unexplained, 0u) << what;
+                    else EXPECT_LT(worst, 1e-5) << what;
+                }
+            }
+    }
+}
+
+// The reused-destination form writes every texel (the fast path skips the initial fill).
+TEST(FastPath, ReusedDestinationIsOverwritten) {
+    auto src = makeN(Layout::LatLong, 32);
+    auto dst = makeN(Layout::Sphere, 30);
+    Image img(src->width(), src->height(), 3, 0.5f);
+    Image out(dst->width(), dst->height(), 3, 7.0f);
+    ASSERT_TRUE(resampleInto(out, img, *src, *dst));
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 30; ++x) EXPECT_EQ(out.at(x, y)[0], dst->texelValid(x, y) ? 0.5f : 0.0f) << x << ", " << y;
+}
+
+} // namespace
