@@ -1,7 +1,10 @@
 // bench_convert: time against error for every filter at two sizes, latlong → sphere map, with
 // OpenCV's cv::remap on precomputed maps as the baseline in the same process.
 //
-//   bench_convert [--quick] [--csv out.csv]
+//   bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] [--csv out.csv]
+//
+// --large: only the 4096×2048 → 2048² case; --filters: a subset (nearest, bilinear, bicubic, area);
+// --no-cv: skip the cv::remap baseline (for profiling the library alone).
 //
 // The source is an analytic environment (a constant and a dozen spherical Gaussians) rendered
 // texel-averaged into the latlong; the error is against the same environment rendered
@@ -46,20 +49,39 @@ struct Row {
 } // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false;
+    bool quick = false, large = false, withCv = true;
+    int repeats = 0;
+    std::vector<Filter> filters = {Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Area};
     std::string csv = "bench_convert.csv";
+    const auto usage = [] {
+        std::fprintf(stderr, "usage: bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] [--csv out.csv]\n");
+        return 2;
+    };
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--quick")) quick = true;
-        else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
-        else {
-            std::fprintf(stderr, "usage: bench_convert [--quick] [--csv out.csv]\n");
-            return 2;
-        }
+        else if (!std::strcmp(argv[i], "--large")) large = true;
+        else if (!std::strcmp(argv[i], "--no-cv")) withCv = false;
+        else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) {
+            repeats = std::atoi(argv[++i]);
+            if (repeats < 1 || repeats > 1000) return usage();
+        } else if (!std::strcmp(argv[i], "--filters") && i + 1 < argc) {
+            filters.clear();
+            std::string list = argv[++i];
+            for (size_t a = 0; a <= list.size();) {
+                const size_t b = std::min(list.find(',', a), list.size());
+                const auto f = parseFilter(list.substr(a, b - a));
+                if (!f) return usage();
+                filters.push_back(*f);
+                a = b + 1;
+            }
+        } else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
+        else return usage();
     }
     const AnalyticEnvironment env = AnalyticEnvironment::random(11, 12, 20, 2000);
     std::vector<std::pair<int, int>> sizes = {{2048, 1024}, {4096, 2048}};  // latlong height → sphere N = height
     if (quick) sizes = {{1024, 512}};
-    const int repeats = quick ? 1 : 3;
+    else if (large) sizes = {{4096, 2048}};
+    if (repeats == 0) repeats = quick ? 1 : 3;
     const int hw = int(std::thread::hardware_concurrency());
     std::printf("bench_convert: latlong → sphere map, %d hardware threads, best of %d runs\n", hw, repeats);
     std::printf("%-22s %11s %9s %8s %11s %10s %11s\n", "method", "latlong", "sphere", "threads", "time ms", "ns/px", "rel RMSE");
@@ -93,6 +115,7 @@ int main(int argc, char** argv) {
             }
         const cv::Mat cvSrc(h, w, CV_32FC3, const_cast<float*>(srcImg.pixels.data()));
         for (int threads : {1, 2}) {
+            if (!withCv) break;
             cv::setNumThreads(threads);
             cv::Mat cvDst;
             const double s = bestSeconds(repeats, [&] { cv::remap(cvSrc, cvDst, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_WRAP); });
@@ -104,7 +127,7 @@ int main(int argc, char** argv) {
             report("cv::remap (maps given)", threads, s, out);
         }
         cv::setNumThreads(-1);
-        for (Filter f : {Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Area}) {
+        for (Filter f : filters) {
             for (int threads : {1, 2}) {
                 // resampleInto reuses the output's storage across repeats, as cv::remap reuses cvDst.
                 Image out;
