@@ -32,10 +32,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto r = sphmap::detectBall(img, o);
     if (r) {
         const auto& c = r->outline.center;
-        // No NaN or Inf; a zero outline only as "nothing found" (confidence 0, which crop refuses).
+        // No NaN or Inf, and a success is a real outline: "nothing found" is an error
+        // ("no ball-like edge found"), never a zero outline.
         const double rad = r->outline.meanRadius();
         const bool finite = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(rad) && std::isfinite(r->confidence);
-        if (!finite || rad < 0 || (r->confidence > 0 && !(rad > 0))) {
+        if (!finite || !(rad > 0) || !(r->outline.semiMinor > 0) || r->confidence < 0 || r->confidence > 1) {
             std::fprintf(stderr, "detectBall on %d×%d: centre (%g, %g), semi-axes %g, %g, confidence %g\n", w, h, c.x, c.y,
                          r->outline.semiMajor, r->outline.semiMinor, r->confidence);
             __builtin_trap();

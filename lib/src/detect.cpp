@@ -366,6 +366,148 @@ Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>
     return fit;
 }
 
+// ---- the rim model (sub-pixel). A perfect mirror reflects at its silhouette the ray's own
+// direction, and just inside it directions that turn away as the square root of the depth (the
+// normal tilts as √(2x/R) at depth x): the profile across the rim is continuous with the
+// background and has a square-root cusp inside, so its steepest change lies inside the
+// silhouette, by a fraction of the blur. A real ball adds a step (reflectance below 1, dirt).
+// Along each ray the profile is fitted, for each trial edge position e, by
+//   outside (r > e): o0 + o1·(r − e);   inside: o0 + o1·(r − e) + s·1 + k·√(e − r) + l·(e − r),
+// each term blurred by a Gaussian of σ (the pixel's box and the bilinear lookup alone give
+// σ = 0.5 px), linear least squares in (o0, o1, s, k, l); the edge is the e of the least residual.
+// σ is chosen once per photo, as the one of the least total residual.
+
+// ∫ √x₊ φ(z − x) dx for σ = 1 (the blurred cusp), tabulated on z ∈ [−6, 12].
+struct CuspTable {
+    static constexpr double z0 = -6, z1 = 12, dz = 0.01;
+    std::vector<double> v;
+    CuspTable() {
+        const int n = int((z1 - z0) / dz) + 1;
+        v.resize(static_cast<size_t>(n));
+        for (int i = 0; i < n; ++i) {
+            const double z = z0 + i * dz;
+            double acc = 0;
+            // Substitute x = t²: ∫ √x φ(z − x) dx = ∫ 2t² φ(z − t²) dt, smooth in t.
+            const double tMax = std::sqrt(std::max(0.0, z) + 7.0), dt = tMax / 4000;
+            for (int k = 0; k <= 4000; ++k) {
+                const double t = k * dt, w = (k == 0 || k == 4000) ? 0.5 : 1.0;
+                const double q = z - t * t;
+                acc += w * 2 * t * t * std::exp(-0.5 * q * q);
+            }
+            v[size_t(i)] = acc * dt / std::sqrt(2 * kPi);
+        }
+    }
+    double operator()(double z) const {
+        if (z <= z0) return 0;
+        if (z >= z1) return std::sqrt(z) * (1 - 1.0 / (32 * z * z));  // asymptote of the blurred √
+        const double f = (z - z0) / dz;
+        const int i = std::min(int(f), int(v.size()) - 2);
+        const double a = f - i;
+        return v[size_t(i)] + a * (v[size_t(i + 1)] - v[size_t(i)]);
+    }
+};
+
+const CuspTable& cuspTable() {
+    static const CuspTable t;
+    return t;
+}
+
+struct RimProfile {
+    double e0 = 0;                 // the outline's radius on this ray
+    std::vector<double> r, v;      // sample positions (relative to e0) and values
+};
+
+constexpr double kRimHalfWidth = 6.0;   // px each side of the outline read for the rim model
+constexpr double kRimStep = 0.25;       // px between samples
+constexpr double kRimScan = 1.5;        // px each side of the outline where the edge is looked for
+
+std::optional<RimProfile> rimProfile(const Gray& g, const Vec2& c, const Vec2& u, double e0) {
+    const Vec2 t(-u.y, u.x);
+    const double lo = e0 - kRimHalfWidth, hi = e0 + kRimHalfWidth;
+    if (lo < 2) return std::nullopt;
+    const Vec2 p0 = c + lo * u, p1 = c + hi * u;
+    if (!g.inside(p0.x, p0.y, 2.0) || !g.inside(p1.x, p1.y, 2.0)) return std::nullopt;
+    RimProfile pr;
+    pr.e0 = e0;
+    for (double r = -kRimHalfWidth; r <= kRimHalfWidth + 1e-9; r += kRimStep) {
+        const Vec2 p = c + (e0 + r) * u;
+        // Tangential average over ±1 px (at R ≥ 50 px it moves the radial distance < 0.01 px).
+        pr.r.push_back(r);
+        pr.v.push_back((g.sample(p.x - t.x, p.y - t.y) + g.sample(p.x, p.y) + g.sample(p.x + t.x, p.y + t.y)) / 3.0);
+    }
+    return pr;
+}
+
+// Residual sum of squares of the rim model with the edge at e (relative to e0) and blur σ.
+double rimResidual(const RimProfile& pr, double e, double sigma) {
+    const CuspTable& cusp = cuspTable();
+    const size_t n = pr.r.size();
+    double A[5][5] = {}, b[5] = {}, yy = 0;
+    const double sq = std::sqrt(sigma), inv = 1.0 / sigma;
+    for (size_t j = 0; j < n; ++j) {
+        const double d = e - pr.r[j], z = d * inv;  // depth inside the edge
+        const double phi = std::exp(-0.5 * z * z) / std::sqrt(2 * kPi), Phi = 0.5 * std::erfc(-z / std::sqrt(2.0));
+        const double f[5] = {1.0, -d, Phi, sq * cusp(z), sigma * (z * Phi + phi)};
+        const double y = pr.v[j];
+        for (int a = 0; a < 5; ++a) {
+            b[a] += f[a] * y;
+            for (int c = 0; c <= a; ++c) A[a][c] += f[a] * f[c];
+        }
+        yy += y * y;
+    }
+    // Cholesky with a small ridge (the terms are nearly collinear when σ is large).
+    double L[5][5] = {};
+    for (int a = 0; a < 5; ++a) A[a][a] += 1e-9 * (A[a][a] + 1);
+    for (int a = 0; a < 5; ++a)
+        for (int c = 0; c <= a; ++c) {
+            double sum = A[a][c];
+            for (int k = 0; k < c; ++k) sum -= L[a][k] * L[c][k];
+            if (a == c) {
+                if (!(sum > 0)) return 1e300;
+                L[a][a] = std::sqrt(sum);
+            } else L[a][c] = sum / L[c][c];
+        }
+    double w[5];
+    for (int a = 0; a < 5; ++a) {
+        double sum = b[a];
+        for (int k = 0; k < a; ++k) sum -= L[a][k] * w[k];
+        w[a] = sum / L[a][a];
+    }
+    double explained = 0;
+    for (int a = 0; a < 5; ++a) explained += w[a] * w[a];
+    return std::max(0.0, yy - explained);
+}
+
+struct RimEdge {
+    double e = 0;        // edge position relative to e0
+    double rss = 0;      // residual at the edge
+    double rssSpread = 0;  // how much worse the worst trial edge fits (the edge's evidence)
+};
+
+RimEdge rimEdge(const RimProfile& pr, double sigma) {
+    const double de = 0.05;
+    const int m = int(std::lround(kRimScan / de));
+    std::vector<double> rss(size_t(2 * m + 1));
+    int best = 0;
+    double worst = 0;
+    for (int i = -m; i <= m; ++i) {
+        rss[size_t(i + m)] = rimResidual(pr, i * de, sigma);
+        if (rss[size_t(i + m)] < rss[size_t(best)]) best = i + m;
+        worst = std::max(worst, rss[size_t(i + m)]);
+    }
+    RimEdge out;
+    double off = 0;
+    if (best > 0 && best < 2 * m) {
+        const double a = rss[size_t(best - 1)], b = rss[size_t(best)], c = rss[size_t(best + 1)];
+        const double den = a - 2 * b + c;
+        if (den > 0) off = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+    }
+    out.e = (best - m + off) * de;
+    out.rss = rss[size_t(best)];
+    out.rssSpread = worst - out.rss;
+    return out;
+}
+
 bool similar(const BallOutline& a, const BallOutline& b, double frac) {
     const double r = std::max(a.meanRadius(), b.meanRadius());
     return glm::length(a.center - b.center) < frac * r && std::abs(a.meanRadius() - b.meanRadius()) < frac * r;
@@ -379,45 +521,57 @@ BallOutline scaled(const BallOutline& o, double s) {
     return r;
 }
 
-// Support of concentric rings around a fitted circle: for radii in [0.6R, 1.25R], the share of
-// rays with a strong edge within ±0.5 % of R of that radius. Returns the best radius at least
-// `minSeparation`·R away from R and its support relative to the support at R.
-std::pair<double, double> concentricRival(const Gray& g, const BallOutline& o, int rays, double sigma, double step,
-                                          double minSeparation) {
-    const double R = o.meanRadius();
-    const double binW = 0.005 * R;
-    const double r0 = 0.6 * R, r1 = 1.25 * R;
-    const int bins = int((r1 - r0) / binW) + 1;
-    std::vector<int> count(size_t(bins), 0);
+// Support of concentric rings around a fitted circle: for radii in [0.6R, 1.25R] (bins of
+// 0.5 % of R), the number of rays with a strong edge within a bin of that radius.
+struct RingSupport {
+    double R = 0, r0 = 0, binW = 1;
+    std::vector<int> count;
+    int here = 0;  // the support at R
+    double radius(int b) const { return r0 + (b + 0.5) * binW; }
+};
+
+RingSupport ringSupport(const Gray& g, const BallOutline& o, int rays, double sigma, double step) {
+    RingSupport rs;
+    rs.R = o.meanRadius();
+    rs.binW = 0.005 * rs.R;
+    rs.r0 = 0.6 * rs.R;
+    const double r1 = 1.25 * rs.R;
+    const int bins = int((r1 - rs.r0) / rs.binW) + 1;
+    rs.count.assign(size_t(bins), 0);
     for (int i = 0; i < rays; ++i) {
         const double phi = 2 * kPi * (i + 0.5) / rays;
         const Vec2 u(std::cos(phi), std::sin(phi));
-        const RayProfile pr = rayPeaks(g, o.center, u, r0, r1, sigma, step, 8);
+        const RayProfile pr = rayPeaks(g, o.center, u, rs.r0, r1, sigma, step, 8);
         if (!pr.valid || pr.peaks.empty()) continue;
         std::vector<char> hit(size_t(bins), 0);
         for (const auto& p : pr.peaks) {
             if (p.strength < 0.3 * pr.peaks[0].strength) continue;
-            const int b = int((p.r - r0) / binW);
+            const int b = int((p.r - rs.r0) / rs.binW);
             for (int d = -1; d <= 1; ++d)
                 if (b + d >= 0 && b + d < bins) hit[size_t(b + d)] = 1;
         }
-        for (int b = 0; b < bins; ++b) count[size_t(b)] += hit[size_t(b)];
+        for (int b = 0; b < bins; ++b) rs.count[size_t(b)] += hit[size_t(b)];
     }
-    const int b0 = std::clamp(int((R - r0) / binW), 0, bins - 1);
-    int here = 0;
+    const int b0 = std::clamp(int((rs.R - rs.r0) / rs.binW), 0, bins - 1);
     for (int d = -1; d <= 1; ++d)
-        if (b0 + d >= 0 && b0 + d < bins) here = std::max(here, count[size_t(b0 + d)]);
+        if (b0 + d >= 0 && b0 + d < bins) rs.here = std::max(rs.here, rs.count[size_t(b0 + d)]);
+    return rs;
+}
+
+// The best supported radius at least `minSeparation`·R from R and its
+// support relative to the support at R.
+std::pair<double, double> concentricRival(const RingSupport& rs, double minSeparation) {
     double bestR = 0;
     int best = 0;
-    for (int b = 0; b < bins; ++b) {
-        const double r = r0 + (b + 0.5) * binW;
-        if (std::abs(r - R) < minSeparation * R) continue;
-        if (count[size_t(b)] > best) {
-            best = count[size_t(b)];
+    for (int b = 0; b < int(rs.count.size()); ++b) {
+        const double r = rs.radius(b);
+        if (std::abs(r - rs.R) < minSeparation * rs.R) continue;
+        if (rs.count[size_t(b)] > best) {
+            best = rs.count[size_t(b)];
             bestR = r;
         }
     }
-    return {bestR, here > 0 ? double(best) / here : 0.0};
+    return {bestR, rs.here > 0 ? double(best) / rs.here : 0.0};
 }
 
 } // namespace
@@ -478,12 +632,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         fits.push_back(std::move(f));
     }
     options.reporter.step("detect", 0.6);
-    if (fits.empty()) {
-        BallDetection none;
-        none.confidence = 0;
-        none.doubts.push_back("no circular edge found in the photo");
-        return none;
-    }
+    if (fits.empty()) return Status::error("no ball-like edge found in the photo");
     std::sort(fits.begin(), fits.end(), [](const Fit& a, const Fit& b) { return a.score > b.score; });
     // Everything inside the ball is ball: reflections make circles inside the silhouette (a
     // round lamp, the rim's compressed rings), never outside it. So of the candidates that fit
@@ -525,6 +674,58 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     }
     for (const auto& f : fits) det.candidates.emplace_back(scaled(f.outline, 1.0 / s), f.score);
     det.outline = fine.outline;
+    // ---- the rim model (sub-pixel): σ chosen on 180 rays, then the edge on every ray and a robust
+    // fit, twice. Kept only when enough rays give an edge and the new outline stays within the
+    // inlier distance of the derivative-peak one (it corrects a bias of a fraction of a pixel, it
+    // does not move the ball).
+    {
+        BallOutline cur = fine.outline;
+        std::vector<std::optional<RimProfile>> profs(static_cast<size_t>(rays));
+        const auto readProfiles = [&] {
+            parallelFor(rays, 16, 0, [&](int i0, int i1) {
+                for (int i = i0; i < i1; ++i) {
+                    const double phi = 2 * kPi * (i + 0.5) / rays;
+                    const Vec2 u(std::cos(phi), std::sin(phi));
+                    profs[size_t(i)] = rimProfile(full, cur.center, u, glm::length(cur.pointAt(phi) - cur.center));
+                }
+            });
+        };
+        readProfiles();
+        double bestSigma = 0.5, bestTotal = 1e300;
+        for (double sg : {0.5, 0.7, 1.0, 1.4, 2.0}) {
+            double total = 0;
+            for (int i = 0; i < rays; i += std::max(1, rays / 180))
+                if (profs[size_t(i)]) total += rimEdge(*profs[size_t(i)], sg).rss;
+            if (total < bestTotal) { bestTotal = total; bestSigma = sg; }
+        }
+        bool used = false;
+        for (int round = 0; round < 2; ++round) {
+            if (round > 0) readProfiles();
+            std::vector<Vec2> pts(static_cast<size_t>(rays));
+            std::vector<char> have(static_cast<size_t>(rays), 0);
+            parallelFor(rays, 16, 0, [&](int i0, int i1) {
+                for (int i = i0; i < i1; ++i) {
+                    if (!profs[size_t(i)]) continue;
+                    const RimEdge re = rimEdge(*profs[size_t(i)], bestSigma);
+                    if (!(re.rssSpread > 0.5 * re.rss) || std::abs(re.e) > kRimScan - 0.1) continue;
+                    const double phi = 2 * kPi * (i + 0.5) / rays;
+                    pts[size_t(i)] = cur.center + (profs[size_t(i)]->e0 + re.e) * Vec2(std::cos(phi), std::sin(phi));
+                    have[size_t(i)] = 1;
+                }
+            });
+            std::vector<Vec2> got;
+            for (int i = 0; i < rays; ++i) if (have[size_t(i)]) got.push_back(pts[size_t(i)]);
+            if (got.size() < std::max<size_t>(12, size_t(fine.inliers / 3))) break;
+            std::vector<double> res;
+            auto o = options.ellipse ? robustEllipse(got, cur, 0.05, &res) : robustCircle(got, cur, 0.05, &res);
+            if (!o) break;
+            if (glm::length(o->center - fine.outline.center) > tol || std::abs(o->meanRadius() - fine.outline.meanRadius()) > tol) break;
+            cur = *o;
+            used = true;
+        }
+        if (used) det.outline = cur;
+        det.rimBlurPx = bestSigma;
+    }
     det.edges = std::move(fine.edges);
     det.inlierFraction = fine.valid ? double(fine.inliers) / fine.valid : 0;
     det.frameCoverage = double(fine.valid) / rays;
@@ -557,11 +758,14 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     // Concentric edges of another radius, nearly as widespread as the chosen one: a dome mirror
     // inside its mount, a ring around the ball. (A ball's own rim compresses everything behind
     // it into the last 3.4 % of R, hence the 4 % separation.)
-    const auto [ringR, ringSupport] = concentricRival(full, det.outline, 360, sigma, std::max(step, 0.5), 0.04);
-    if (ringSupport > 0.6) {
-        conf *= 0.5;
+    const auto [ringR, ringShare] = concentricRival(ringSupport(full, det.outline, 360, sigma, std::max(step, 0.5)), 0.04);
+    // The detector cannot tell which of the two is the mirror's edge (a dome's mount ring lies
+    // outside the mirror, a ball's reflection holds circles inside it), so this alone takes a
+    // certain fit below the 0.5 threshold: crop asks for --circle rather than guess.
+    if (ringShare > 0.6) {
+        conf *= 0.45;
         std::snprintf(buf, sizeof buf, "concentric edges at radius %.0f px are %.0f %% as widespread as at %.0f px (a dome or a mount ring?)",
-                      ringR, 100 * ringSupport, det.outline.meanRadius());
+                      ringR, 100 * ringShare, det.outline.meanRadius());
         det.doubts.push_back(buf);
     }
     if (concentric > kNearlyAsGood * best.score && best.score > 0) {

@@ -43,6 +43,7 @@ struct BallDetection {
     double residualRmsPx = 0;    ///< RMS distance of the inliers to the outline
     double runnerUpScore = 0;    ///< score of the best clearly different candidate (0..1)
     double score = 0;            ///< score of the chosen candidate (0..1)
+    double rimBlurPx = 0;        ///< blur (Gaussian σ, px) of the rim model that fitted best
     std::vector<EdgePoint> edges;
     /// The refined coarse candidates (full-resolution pixels) and their scores, best first.
     std::vector<std::pair<BallOutline, double>> candidates;
@@ -50,8 +51,9 @@ struct BallDetection {
     std::vector<std::string> doubts;
 };
 
-/// Finds the ball. Fails only on unusable input (empty image); a doubtful result comes back
-/// with a low confidence and its doubts.
+/// Finds the ball. Fails on unusable input (an image under 16 px a side) and when no candidate
+/// circle has an edge at all ("no ball-like edge found in the photo"); a doubtful result comes
+/// back with a low confidence and its doubts.
 Result<BallDetection> detectBall(const Image& photo, const DetectOptions& options = {});
 
 /// Robust geometric circle fit (Gauss–Newton on the orthogonal distances, Tukey weights,
