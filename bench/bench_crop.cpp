@@ -58,6 +58,10 @@ void photo(const std::string& name, Vec2 measuredCentre, double measuredR, int t
     double c0 = cpuNow();
     auto det = detectBall(in->image);
     const double detectS = since(t), detectCpu = cpuNow() - c0;
+    if (!det) {
+        std::printf("%s: %s\n", name.c_str(), det.message().c_str());
+        return;
+    }
     const double err = std::max(glm::length(det->outline.center - measuredCentre), std::abs(det->outline.meanRadius() - measuredR)) /
                        (2 * measuredR);
     // Unwarp with the measured circle (the detection may be unsure), 40° field of view assumed.
@@ -94,6 +98,10 @@ void renderErrors(int threads) {
     auto t = Clock::now();
     auto det = detectBall(venice->image);
     const double detS = since(t);
+    if (!det) {
+        std::printf("render: %s\n", det.message().c_str());
+        return;
+    }
     std::printf("render 512², R = 195 px: detected centre off %.3f px, radius off %+.3f px (%.3f s)\n",
                 glm::length(det->outline.center - Vec2(256, 256)), det->outline.meanRadius() - 195.0, detS);
     struct Case {
