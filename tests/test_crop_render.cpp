@@ -110,9 +110,9 @@ TEST(CropRender, DetectsTheSilhouette) {
         std::printf("%s: centre (%.3f, %.3f) off by %.3f px, radius %.3f (%+.3f px), confidence %.2f\n", name,
                     det->outline.center.x, det->outline.center.y, dc, det->outline.meanRadius(), dr, det->confidence);
         EXPECT_GT(det->confidence, 0.8);
-        // The target is 0.1 px. With the rim model (docs/crop.md) measured 0.08–0.19 px
-        // on the centre and 0.17–0.30 px inside on the radius (before it: 0.17–0.39 and
-        // 0.36–0.50). These bounds are the measured figures plus 0.1 px, not the target.
+        // The target is 0.1 px. With the rim model (docs/crop.md) measured 0.085 and
+        // 0.14 px on the centre, 0.19 and 0.29 px inside on the radius (before it: 0.17–0.39 and
+        // 0.36–0.50). These bounds are the measured figures plus ~0.1 px, not the target.
         EXPECT_LT(dc, 0.3);
         EXPECT_LT(std::abs(dr), 0.4);
     }
@@ -188,8 +188,8 @@ TEST(CropRender, LatlongDirectionErrorsWithTheDetectedCircle) {
     std::printf("latlong, detected circle (r %.3f): median %.4f°  p95 %.4f°\n", det->outline.meanRadius(), e.medianDeg,
                 e.p95Deg);
     // Not the targets (they need the circle within 0.1 px); these bounds hold what the
-    // detected circle gives, measured 0.21° median, 0.68° p95 (radius 0.30 px short): a radius
-    // δρ short moves θ by 2ρ/sqrt(1−ρ²)·δρ, 0.3° at ρ = 0.9 for 0.3 px. Bounds: measured + ~40 %.
+    // detected circle gives, measured 0.20° median, 0.62° p95 (radius 0.29 px short): a radius
+    // δρ short moves θ by 2ρ/sqrt(1−ρ²)·δρ, 0.3° at ρ = 0.9 for 0.3 px. Bounds: measured + ~50 %.
     EXPECT_LT(e.medianDeg, 0.3);
     EXPECT_LT(e.p95Deg, 1.0);
 }
@@ -215,10 +215,11 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
                 ell->outline.center.x, ell->outline.center.y, ell->outline.semiMajor, ell->outline.semiMinor, ell->confidence,
                 circ->outline.meanRadius());
     EXPECT_GT(ell->confidence, 0.8);
-    // Same edge bias as on the axis (see DetectsTheSilhouette): measured 0.11 px on the centre,
-    // 0.19 px short on the major axis; bounds measured + 0.2 px.
-    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.3);
-    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.4);
+    // Measured 0.045 px on the centre, 0.07 / 0.13 px short on the axes (this render's
+    // environment beside the rim is smoother than on the axis); bounds measured + ~0.15 px.
+    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.2);
+    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.25);
+    EXPECT_NEAR(ell->outline.semiMinor, trueOutline.semiMinor, 0.3);
     const auto coneE = coneFromOutline(ell->outline, cam), coneC = coneFromOutline(circ->outline, cam);
     ASSERT_TRUE(coneE && coneC);
     std::printf("  cone: true axis off %.3f°, k %.4f; from ellipse off %.3f° k %.4f; from circle off %.3f° k %.4f\n",
@@ -236,10 +237,10 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
     // The exact model with the true cone meets the targets off the axis too.
     EXPECT_LT(et.medianDeg, 0.1);
     EXPECT_LT(et.p95Deg, 0.3);
-    // Detected outlines: bounded by what the edge bias allows (measured 0.24° median; bound
-    // measured + ~40 %).
-    EXPECT_LT(ee.medianDeg, 0.35);
-    // The cone from the ellipse beats the cone from a circle (measured 0.24° vs 1.51° median).
+    // The detected ellipse meets the targets here: measured 0.084° median, 0.266° p95.
+    EXPECT_LT(ee.medianDeg, 0.1);
+    EXPECT_LT(ee.p95Deg, 0.3);
+    // The cone from the ellipse beats the cone from a circle (measured 0.08° vs 1.41° median).
     EXPECT_LT(ee.medianDeg, ec.medianDeg);
     EXPECT_LT(eo2.medianDeg, 20.0);
     EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);

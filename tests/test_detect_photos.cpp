@@ -84,14 +84,14 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
     std::printf("agree: %d of %zu, wrong but unsure: %d, wrong and confident: %d\n", agree, measured.size(), unsureWrong,
                 confidentWrong);
     // The target is at least 13 of 15 agreeing and no confident wrong answer; it is NOT
-    // met yet (docs/crop.md). Measured: 7 agree (room, tokyo, gene_miller, lamp, fire_hydrant,
-    // archviz, tisch; movie is 0.53 % off against a box that is the whole frame); store and
-    // security_camera (dome mirrors whose mount has a second concentric edge 5–7 % outside the
-    // mirror's) are now flagged unsure (0.45) with mouth, postbank, store_hardware,
-    // store_yodobashi and movie; ladle (a bowl whose visible edge lies 25–40 px inside the
-    // measured box on both sides) is still wrong with confidence 1. These bounds hold the
-    // measured state so that a regression shows; raise them as detection improves.
-    EXPECT_GE(agree, 7);
+    // met yet (docs/crop.md). Measured: 8 agree (room, tokyo, gene_miller, lamp, fire_hydrant,
+    // movie, archviz, tisch); store and security_camera (dome mirrors whose mount has a second
+    // concentric edge 5–7 % outside the mirror's) are now flagged unsure (0.45) with mouth,
+    // postbank, store_hardware and store_yodobashi; ladle (a bowl whose visible edge lies
+    // 28–46 px inside the measured box on either side) is still wrong with confidence 1. These
+    // bounds hold the measured state so that a regression shows; raise them as detection
+    // improves.
+    EXPECT_GE(agree, 8);
     EXPECT_LE(confidentWrong, 1);
 }
 

@@ -371,35 +371,36 @@ Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>
 // normal tilts as √(2x/R) at depth x): the profile across the rim is continuous with the
 // background and has a square-root cusp inside, so its steepest change lies inside the
 // silhouette, by a fraction of the blur. A real ball adds a step (reflectance below 1, dirt).
-// Along each ray the profile is fitted, for each trial edge position e, by
+// On each ray the pixels near the outline are fitted, for each trial edge position e, by
 //   outside (r > e): o0 + o1·(r − e);   inside: o0 + o1·(r − e) + s·1 + k·√(e − r) + l·(e − r),
-// each term blurred by a Gaussian of σ (the pixel's box and the bilinear lookup alone give
-// σ = 0.5 px), linear least squares in (o0, o1, s, k, l); the edge is the e of the least residual.
-// σ is chosen once per photo, as the one of the least total residual.
+// each term blurred by a Gaussian of σ (the pixel's box alone is σ = 1/√12 = 0.29 px), linear
+// least squares in (o0, o1, s, k, l); the edge is the e of the least residual. σ is chosen once
+// per photo, as the one of the least total residual.
 
-// ∫ √x₊ φ(z − x) dx for σ = 1 (the blurred cusp), tabulated on z ∈ [−6, 12].
-struct CuspTable {
-    static constexpr double z0 = -6, z1 = 12, dz = 0.01;
+// ∫ x₊^p φ(z − x) dx for σ = 1 (a blurred power of the depth), tabulated on z ∈ [−6, 20].
+struct PowerTable {
+    static constexpr double z0 = -6, z1 = 20, dz = 0.01;
+    double p = 0.5;
     std::vector<double> v;
-    CuspTable() {
+    explicit PowerTable(double power) : p(power) {
         const int n = int((z1 - z0) / dz) + 1;
         v.resize(static_cast<size_t>(n));
         for (int i = 0; i < n; ++i) {
             const double z = z0 + i * dz;
             double acc = 0;
-            // Substitute x = t²: ∫ √x φ(z − x) dx = ∫ 2t² φ(z − t²) dt, smooth in t.
+            // Substitute x = t²: ∫ x^p φ(z − x) dx = ∫ 2 t^(2p+1) φ(z − t²) dt, smooth in t.
             const double tMax = std::sqrt(std::max(0.0, z) + 7.0), dt = tMax / 4000;
             for (int k = 0; k <= 4000; ++k) {
                 const double t = k * dt, w = (k == 0 || k == 4000) ? 0.5 : 1.0;
                 const double q = z - t * t;
-                acc += w * 2 * t * t * std::exp(-0.5 * q * q);
+                acc += w * 2 * std::pow(t, 2 * p + 1) * std::exp(-0.5 * q * q);
             }
             v[size_t(i)] = acc * dt / std::sqrt(2 * kPi);
         }
     }
     double operator()(double z) const {
         if (z <= z0) return 0;
-        if (z >= z1) return std::sqrt(z) * (1 - 1.0 / (32 * z * z));  // asymptote of the blurred √
+        if (z >= z1) return std::pow(z, p) * (1 + 0.5 * p * (p - 1) / (z * z));  // the blurred power's asymptote
         const double f = (z - z0) / dz;
         const int i = std::min(int(f), int(v.size()) - 2);
         const double a = f - i;
@@ -407,8 +408,8 @@ struct CuspTable {
     }
 };
 
-const CuspTable& cuspTable() {
-    static const CuspTable t;
+const PowerTable& cuspTable() {
+    static const PowerTable t(0.5);
     return t;
 }
 
@@ -418,47 +419,56 @@ struct RimProfile {
 };
 
 constexpr double kRimHalfWidth = 6.0;   // px each side of the outline read for the rim model
-constexpr double kRimStep = 0.25;       // px between samples
 constexpr double kRimScan = 1.5;        // px each side of the outline where the edge is looked for
 
 std::optional<RimProfile> rimProfile(const Gray& g, const Vec2& c, const Vec2& u, double e0) {
     const Vec2 t(-u.y, u.x);
     const double lo = e0 - kRimHalfWidth, hi = e0 + kRimHalfWidth;
     if (lo < 2) return std::nullopt;
-    const Vec2 p0 = c + lo * u, p1 = c + hi * u;
-    if (!g.inside(p0.x, p0.y, 2.0) || !g.inside(p1.x, p1.y, 2.0)) return std::nullopt;
+    const Vec2 a = c + lo * u, b = c + hi * u;
+    if (!g.inside(a.x, a.y, 2.0) || !g.inside(b.x, b.y, 2.0)) return std::nullopt;
     RimProfile pr;
     pr.e0 = e0;
-    for (double r = -kRimHalfWidth; r <= kRimHalfWidth + 1e-9; r += kRimStep) {
-        const Vec2 p = c + (e0 + r) * u;
-        // Tangential average over ±1 px (at R ≥ 50 px it moves the radial distance < 0.01 px).
-        pr.r.push_back(r);
-        pr.v.push_back((g.sample(p.x - t.x, p.y - t.y) + g.sample(p.x, p.y) + g.sample(p.x + t.x, p.y + t.y)) / 3.0);
-    }
+    // The pixels themselves (no interpolation, whose blur depends on the phase) whose centres lie
+    // within ±1.5 px of the ray's line, at their exact distance from the centre.
+    const int x0 = std::max(0, int(std::floor(std::min(a.x, b.x) - 2))), x1 = std::min(g.w - 1, int(std::ceil(std::max(a.x, b.x) + 2)));
+    const int y0 = std::max(0, int(std::floor(std::min(a.y, b.y) - 2))), y1 = std::min(g.h - 1, int(std::ceil(std::max(a.y, b.y) + 2)));
+    for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+            const Vec2 d = Vec2(x + 0.5, y + 0.5) - c;
+            if (std::abs(glm::dot(d, t)) > 1.5 || glm::dot(d, u) <= 0) continue;
+            const double r = glm::length(d) - e0;
+            if (std::abs(r) > kRimHalfWidth) continue;
+            pr.r.push_back(r);
+            pr.v.push_back(g.at(x, y));
+        }
+    if (pr.r.size() < 12) return std::nullopt;
     return pr;
 }
 
 // Residual sum of squares of the rim model with the edge at e (relative to e0) and blur σ.
 double rimResidual(const RimProfile& pr, double e, double sigma) {
-    const CuspTable& cusp = cuspTable();
+    const PowerTable& p05 = cuspTable();
+    constexpr int N = 5;
     const size_t n = pr.r.size();
-    double A[5][5] = {}, b[5] = {}, yy = 0;
+    double A[N][N] = {}, b[N] = {}, yy = 0;
     const double sq = std::sqrt(sigma), inv = 1.0 / sigma;
     for (size_t j = 0; j < n; ++j) {
         const double d = e - pr.r[j], z = d * inv;  // depth inside the edge
         const double phi = std::exp(-0.5 * z * z) / std::sqrt(2 * kPi), Phi = 0.5 * std::erfc(-z / std::sqrt(2.0));
-        const double f[5] = {1.0, -d, Phi, sq * cusp(z), sigma * (z * Phi + phi)};
+        // 1, the outside slope, then inside: a step, √x, x (each blurred).
+        const double all[N] = {1.0, -d, Phi, sq * p05(z), sigma * (z * Phi + phi)};
         const double y = pr.v[j];
-        for (int a = 0; a < 5; ++a) {
-            b[a] += f[a] * y;
-            for (int c = 0; c <= a; ++c) A[a][c] += f[a] * f[c];
+        for (int a = 0; a < N; ++a) {
+            b[a] += all[a] * y;
+            for (int c = 0; c <= a; ++c) A[a][c] += all[a] * all[c];
         }
         yy += y * y;
     }
     // Cholesky with a small ridge (the terms are nearly collinear when σ is large).
-    double L[5][5] = {};
-    for (int a = 0; a < 5; ++a) A[a][a] += 1e-9 * (A[a][a] + 1);
-    for (int a = 0; a < 5; ++a)
+    double L[N][N] = {};
+    for (int a = 0; a < N; ++a) A[a][a] += 1e-9 * (A[a][a] + 1);
+    for (int a = 0; a < N; ++a)
         for (int c = 0; c <= a; ++c) {
             double sum = A[a][c];
             for (int k = 0; k < c; ++k) sum -= L[a][k] * L[c][k];
@@ -467,14 +477,14 @@ double rimResidual(const RimProfile& pr, double e, double sigma) {
                 L[a][a] = std::sqrt(sum);
             } else L[a][c] = sum / L[c][c];
         }
-    double w[5];
-    for (int a = 0; a < 5; ++a) {
+    double w[N];
+    for (int a = 0; a < N; ++a) {
         double sum = b[a];
         for (int k = 0; k < a; ++k) sum -= L[a][k] * w[k];
         w[a] = sum / L[a][a];
     }
     double explained = 0;
-    for (int a = 0; a < 5; ++a) explained += w[a] * w[a];
+    for (int a = 0; a < N; ++a) explained += w[a] * w[a];
     return std::max(0.0, yy - explained);
 }
 
@@ -692,7 +702,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         };
         readProfiles();
         double bestSigma = 0.5, bestTotal = 1e300;
-        for (double sg : {0.5, 0.7, 1.0, 1.4, 2.0}) {
+        for (double sg : {0.29, 0.4, 0.5, 0.7, 1.0, 1.4, 2.0}) {
             double total = 0;
             for (int i = 0; i < rays; i += std::max(1, rays / 180))
                 if (profs[size_t(i)]) total += rimEdge(*profs[size_t(i)], sg).rss;
