@@ -118,6 +118,56 @@ TEST(CropRender, DetectsTheSilhouette) {
     }
 }
 
+TEST(CropRender, DetectsTheSilhouetteOfASmoothEnvironmentToATenthOfAPixel) {
+    // The direction-encoding render: the same camera and ball, but an environment whose value
+    // changes smoothly with direction, so the reflection just inside the rim follows the
+    // square-root law of the rim model exactly (docs/crop.md). Here the 0.1 px is met.
+    auto in = readImage(kOwn + "direction_k5_fov30.exr");
+    ASSERT_TRUE(in.ok()) << in.message();
+    auto det = detectBall(in->image);
+    ASSERT_TRUE(det.ok()) << det.message();
+    const double R = 256.0 * std::tan(std::asin(0.2)) / std::tan(15 * kDeg);  // 195.02 px
+    const double dc = glm::length(det->outline.center - Vec2(256, 256)), dr = det->outline.meanRadius() - R;
+    std::printf("direction render: centre off %.3f px, radius %+.3f px, rim blur %.2f px, confidence %.2f\n", dc, dr,
+                det->rimBlurPx, det->confidence);
+    EXPECT_GT(det->confidence, 0.8);
+    // Measured 0.007 px and +0.021 px; the bound is the target.
+    EXPECT_LT(dc, 0.1);
+    EXPECT_LT(std::abs(dr), 0.1);
+}
+
+TEST(CropRender, RimModelOnSyntheticEdges) {
+    // Discs at a fractional centre, each pixel the average of 16×16 sub-samples (a box, as a
+    // sensor or POV-Ray's antialiasing integrates): a plain step, and a mirror-like rim that is
+    // continuous with the background and rises as √depth inside (the rim model's own shape).
+    const Vec2 c(256.3, 255.8);
+    const double R = 180.0;
+    for (int kind = 0; kind < 2; ++kind) {
+        Image img(512, 512, 3, 0.0f);
+        for (int y = 0; y < 512; ++y)
+            for (int x = 0; x < 512; ++x) {
+                double acc = 0;
+                for (int j = 0; j < 16; ++j)
+                    for (int i = 0; i < 16; ++i) {
+                        const Vec2 q(x + (i + 0.5) / 16, y + (j + 0.5) / 16);
+                        const double r = glm::length(q - c), phi = std::atan2(q.y - c.y, q.x - c.x);
+                        const double bg = 0.3 + 0.1 * std::sin(3 * phi);
+                        acc += r >= R ? bg : kind == 0 ? 0.7 : bg + 0.3 * std::sqrt((R - r) / 10) * (1 + 0.5 * std::sin(5 * phi));
+                    }
+                for (int ch = 0; ch < 3; ++ch) img.at(x, y)[ch] = float(acc / 256);
+            }
+        auto det = detectBall(img);
+        ASSERT_TRUE(det.ok()) << det.message();
+        const double dc = glm::length(det->outline.center - c), dr = det->outline.meanRadius() - R;
+        std::printf("synthetic %s: centre off %.3f px, radius %+.3f px\n", kind == 0 ? "step" : "√ rim", dc, dr);
+        // Measured: step 0.003 px / +0.084 px (the model blurs with a Gaussian, the pixel is a
+        // box), √ rim 0.002 px / +0.011 px. Bounds: the 0.1 px on the centre, and on the
+        // radius 0.12 px for the step (measured + 50 %), 0.05 px for the rim.
+        EXPECT_LT(dc, 0.1);
+        EXPECT_LT(std::abs(dr), kind == 0 ? 0.12 : 0.05);
+    }
+}
+
 TEST(CropRender, CameraModelPixelErrors) {
     // The model alone, no resampling: every render pixel within 150° of +z against the
     // model's direction averaged over the pixel (the render is antialiased: 8×8 sub-samples).
