@@ -110,12 +110,61 @@ TEST(CropRender, DetectsTheSilhouette) {
         std::printf("%s: centre (%.3f, %.3f) off by %.3f px, radius %.3f (%+.3f px), confidence %.2f\n", name,
                     det->outline.center.x, det->outline.center.y, dc, det->outline.meanRadius(), dr, det->confidence);
         EXPECT_GT(det->confidence, 0.8);
-        // The target is 0.1 px; measured here 0.16–0.55 px on the centre and 0.36–0.67 px
-        // inside on the radius. A perfect mirror's image is continuous across its silhouette
-        // (the rim reflects the ray's own direction), so the visible edge sits inside the true
-        // one (docs/crop.md). These bounds hold the measured figures, not the target.
-        EXPECT_LT(dc, 0.7);
-        EXPECT_LT(std::abs(dr), 0.8);
+        // The target is 0.1 px. With the rim model (docs/crop.md) measured 0.085 and
+        // 0.14 px on the centre, 0.19 and 0.29 px inside on the radius (before it: 0.17–0.39 and
+        // 0.36–0.50). These bounds are the measured figures plus ~0.1 px, not the target.
+        EXPECT_LT(dc, 0.3);
+        EXPECT_LT(std::abs(dr), 0.4);
+    }
+}
+
+TEST(CropRender, DetectsTheSilhouetteOfASmoothEnvironmentToATenthOfAPixel) {
+    // The direction-encoding render: the same camera and ball, but an environment whose value
+    // changes smoothly with direction, so the reflection just inside the rim follows the
+    // square-root law of the rim model exactly (docs/crop.md). Here the 0.1 px is met.
+    auto in = readImage(kOwn + "direction_k5_fov30.exr");
+    ASSERT_TRUE(in.ok()) << in.message();
+    auto det = detectBall(in->image);
+    ASSERT_TRUE(det.ok()) << det.message();
+    const double R = 256.0 * std::tan(std::asin(0.2)) / std::tan(15 * kDeg);  // 195.02 px
+    const double dc = glm::length(det->outline.center - Vec2(256, 256)), dr = det->outline.meanRadius() - R;
+    std::printf("direction render: centre off %.3f px, radius %+.3f px, rim blur %.2f px, confidence %.2f\n", dc, dr,
+                det->rimBlurPx, det->confidence);
+    EXPECT_GT(det->confidence, 0.8);
+    // Measured 0.007 px and +0.021 px; the bound is the target.
+    EXPECT_LT(dc, 0.1);
+    EXPECT_LT(std::abs(dr), 0.1);
+}
+
+TEST(CropRender, RimModelOnSyntheticEdges) {
+    // Discs at a fractional centre, each pixel the average of 16×16 sub-samples (a box, as a
+    // sensor or POV-Ray's antialiasing integrates): a plain step, and a mirror-like rim that is
+    // continuous with the background and rises as √depth inside (the rim model's own shape).
+    const Vec2 c(256.3, 255.8);
+    const double R = 180.0;
+    for (int kind = 0; kind < 2; ++kind) {
+        Image img(512, 512, 3, 0.0f);
+        for (int y = 0; y < 512; ++y)
+            for (int x = 0; x < 512; ++x) {
+                double acc = 0;
+                for (int j = 0; j < 16; ++j)
+                    for (int i = 0; i < 16; ++i) {
+                        const Vec2 q(x + (i + 0.5) / 16, y + (j + 0.5) / 16);
+                        const double r = glm::length(q - c), phi = std::atan2(q.y - c.y, q.x - c.x);
+                        const double bg = 0.3 + 0.1 * std::sin(3 * phi);
+                        acc += r >= R ? bg : kind == 0 ? 0.7 : bg + 0.3 * std::sqrt((R - r) / 10) * (1 + 0.5 * std::sin(5 * phi));
+                    }
+                for (int ch = 0; ch < 3; ++ch) img.at(x, y)[ch] = float(acc / 256);
+            }
+        auto det = detectBall(img);
+        ASSERT_TRUE(det.ok()) << det.message();
+        const double dc = glm::length(det->outline.center - c), dr = det->outline.meanRadius() - R;
+        std::printf("synthetic %s: centre off %.3f px, radius %+.3f px\n", kind == 0 ? "step" : "√ rim", dc, dr);
+        // Measured: step 0.003 px / +0.084 px (the model blurs with a Gaussian, the pixel is a
+        // box), √ rim 0.002 px / +0.011 px. Bounds: the 0.1 px on the centre, and on the
+        // radius 0.12 px for the step (measured + 50 %), 0.05 px for the rim.
+        EXPECT_LT(dc, 0.1);
+        EXPECT_LT(std::abs(dr), kind == 0 ? 0.12 : 0.05);
     }
 }
 
@@ -189,10 +238,10 @@ TEST(CropRender, LatlongDirectionErrorsWithTheDetectedCircle) {
     std::printf("latlong, detected circle (r %.3f): median %.4f°  p95 %.4f°\n", det->outline.meanRadius(), e.medianDeg,
                 e.p95Deg);
     // Not the targets (they need the circle within 0.1 px); these bounds hold what the
-    // detected circle gives, measured 0.2–0.3° median: a radius 0.4 px short moves θ by
-    // 2ρ/sqrt(1−ρ²)·δρ, 0.4° at ρ = 0.9.
-    EXPECT_LT(e.medianDeg, 0.5);
-    EXPECT_LT(e.p95Deg, 2.0);
+    // detected circle gives, measured 0.20° median, 0.62° p95 (radius 0.29 px short): a radius
+    // δρ short moves θ by 2ρ/sqrt(1−ρ²)·δρ, 0.3° at ρ = 0.9 for 0.3 px. Bounds: measured + ~50 %.
+    EXPECT_LT(e.medianDeg, 0.3);
+    EXPECT_LT(e.p95Deg, 1.0);
 }
 
 TEST(CropRender, OffAxisBallThroughTheEllipse) {
@@ -216,9 +265,11 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
                 ell->outline.center.x, ell->outline.center.y, ell->outline.semiMajor, ell->outline.semiMinor, ell->confidence,
                 circ->outline.meanRadius());
     EXPECT_GT(ell->confidence, 0.8);
-    // Same edge bias as on the axis (0.4–0.7 px, see DetectsTheSilhouette).
-    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.8);
-    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.8);
+    // Measured 0.045 px on the centre, 0.07 / 0.13 px short on the axes (this render's
+    // environment beside the rim is smoother than on the axis); bounds measured + ~0.15 px.
+    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.2);
+    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.25);
+    EXPECT_NEAR(ell->outline.semiMinor, trueOutline.semiMinor, 0.3);
     const auto coneE = coneFromOutline(ell->outline, cam), coneC = coneFromOutline(circ->outline, cam);
     ASSERT_TRUE(coneE && coneC);
     std::printf("  cone: true axis off %.3f°, k %.4f; from ellipse off %.3f° k %.4f; from circle off %.3f° k %.4f\n",
@@ -236,9 +287,10 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
     // The exact model with the true cone meets the targets off the axis too.
     EXPECT_LT(et.medianDeg, 0.1);
     EXPECT_LT(et.p95Deg, 0.3);
-    // Detected outlines: bounded by what the edge bias allows (measured below 0.6° median).
-    EXPECT_LT(ee.medianDeg, 0.8);
-    // The cone from the ellipse beats the cone from a circle (measured 0.37° vs 1.59° median).
+    // The detected ellipse meets the targets here: measured 0.084° median, 0.266° p95.
+    EXPECT_LT(ee.medianDeg, 0.1);
+    EXPECT_LT(ee.p95Deg, 0.3);
+    // The cone from the ellipse beats the cone from a circle (measured 0.08° vs 1.41° median).
     EXPECT_LT(ee.medianDeg, ec.medianDeg);
     EXPECT_LT(eo2.medianDeg, 20.0);
     EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);
