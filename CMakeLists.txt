@@ -31,7 +31,7 @@ find_package(OpenColorIO REQUIRED)
 # "/include" does not exist: point the target at the real headers.
 find_path(SPHMAP_OCIO_INCLUDE OpenColorIO/OpenColorIO.h REQUIRED)
 set_target_properties(OpenColorIO::OpenColorIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${SPHMAP_OCIO_INCLUDE}")
-find_package(OpenCV REQUIRED COMPONENTS core imgproc photo)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc photo features2d)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(glm REQUIRED)

@@ -1,7 +1,9 @@
 // ../../../shared/data/renders/mirror_ball.pov with look_at <LX, LY, 0> (camera beside the ball) and the
 // camera turned YAW degrees about the ball (+y). venice_offaxis_fov50.jpg: env.hdr =
 // polyhaven_venice.hdr, FOV=50 DIST=6 LX=1.0 LY=-0.6; venice_view{0,90}_fov30.jpg: FOV=30 DIST=5
-// YAW=0 / 90. Then: oiiotool out.exr --colorconvert linear sRGB --compression jpeg:92 (95 for the views).
+// YAW=0 / 90; venice_yaw60_elev30_fov30.jpg: FOV=30 DIST=5 YAW=60 ELEV=30 (the camera ELEV degrees
+// above the ball's equator, still looking at it). Then: oiiotool out.exr --ch R,G,B --colorconvert
+// linear sRGB --compression jpeg:92 (95 for the views).
 // Perfect mirror sphere (analytic, radius 1) inside a latlong HDR environment.
 // Environment: a latlong Radiance file named env.hdr in the working directory
 // (POV-Ray's I/O restrictions only allow files in/below the current directory).
@@ -16,9 +18,10 @@ global_settings { assumed_gamma 1.0 max_trace_level 8 }
 #ifndef (LX) #declare LX = 0; #end
 #ifndef (YAW) #declare YAW = 0; #end
 #ifndef (LY) #declare LY = 0; #end
+#ifndef (ELEV) #declare ELEV = 0; #end
 camera {
   perspective
-  location <DIST * sin(radians(YAW)), 0, -DIST * cos(radians(YAW))>
+  location <DIST * cos(radians(ELEV)) * sin(radians(YAW)), DIST * sin(radians(ELEV)), -DIST * cos(radians(ELEV)) * cos(radians(YAW))>
   look_at  <LX, LY, 0>
   right x*image_width/image_height
   angle FOV                     // horizontal field of view, degrees
