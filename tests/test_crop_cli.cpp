@@ -111,6 +111,60 @@ TEST(CropCli, TwoViewsFuseWithoutABlindCone) {
     EXPECT_EQ(run("crop " + dir + "venice_view0_fov30.jpg -o " + tmp("f1.exr") + " --hfov 30 --rotate-2 90,0,0").code, 2);
 }
 
+TEST(CropCli, TwoViewsFindTheirRotation) {
+    // No --rotate-2: two photos that are not brackets (no EXIF exposure times, no --times) are
+    // two views, and the second camera's rotation is found by matching features.
+    const std::string dir = std::string(SPHMAP_SOURCE_DIR) + "/data/renders/";
+    const std::string views = dir + "venice_view0_fov30.jpg " + dir + "venice_view90_fov30.jpg";
+    for (const std::string extra : {"", " --rotate-2 auto"}) {
+        const std::string out = tmp("found.exr");
+        std::filesystem::remove(out);
+        const RunResult r = run("crop " + views + " -o " + out + " --hfov 30 --json" + extra);
+        ASSERT_EQ(r.code, 0) << r.err;
+        std::smatch m;
+        ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"yaw_pitch_roll_deg\":\\s*\\[([-0-9.]+),\\s*([-0-9.]+),\\s*([-0-9.]+)\\]")))
+            << r.out;
+        // The truth is 90,0,0; test_view_align measures 0.35° of error on this pair (bound 1°).
+        EXPECT_NEAR(std::stod(m[1]), 90.0, 1.0);
+        EXPECT_NEAR(std::stod(m[2]), 0.0, 1.0);
+        EXPECT_NEAR(std::stod(m[3]), 0.0, 1.0);
+        EXPECT_NE(r.out.find("\"source\": \"found\""), std::string::npos) << r.out;
+        EXPECT_GE(jsonNumber(r.out, "inliers"), 40.0) << r.out;  // measured 94 of 97 matches
+        EXPECT_LT(jsonNumber(r.out, "rms_deg"), 1.0) << r.out;   // measured 0.25°
+        EXPECT_EQ(jsonNumber(r.out, "uncovered_texels"), 0.0) << r.out;
+        // stderr says what was found, in --rotate-2's own spelling.
+        EXPECT_NE(r.err.find("found the second camera's rotation: --rotate-2 90."), std::string::npos) << r.err;
+        auto img = readImage(out);
+        ASSERT_TRUE(img.ok());
+        EXPECT_EQ(img->image.at(0, img->image.height / 2)[3], 1.0f);  // behind the first ball: seen by the second
+    }
+    // A given --rotate-2 is used as given.
+    RunResult r = run("crop " + views + " -o " + tmp("given.exr") + " --hfov 30 --rotate-2 90,0,0 --json --quiet");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"source\": \"--rotate-2\""), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("inliers"), std::string::npos) << r.out;
+    r = run("crop " + views + " -o " + tmp("given.exr") + " --hfov 30 --rotate-2 sideways");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("auto"), std::string::npos) << r.err;
+    // With --times the two photos are brackets, as before (and these two do not line up).
+    r = run("crop " + views + " -o " + tmp("brackets.exr") + " --hfov 30 --times 0.01,0.04");
+    EXPECT_NE(r.err.find("bracket"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("rotation"), std::string::npos) << r.err;
+}
+
+TEST(CropCli, TwoUnrelatedPhotosAskForTheRotation) {
+    // The Venice render and a real photo of a ball elsewhere: no rotation to find.
+    const std::string out = tmp("unrelated.exr");
+    std::filesystem::remove(out);
+    const RunResult r = run("crop " + std::string(SPHMAP_SOURCE_DIR) + "/data/renders/venice_view0_fov30.jpg " +
+                            std::string(SPHMAP_SOURCE_DIR) + "/data/gene_miller.jpg -o " + out + " --hfov 30");
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("sphmap crop: error:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("may not overlap"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--rotate-2 yaw,pitch,roll"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(CropCli, BadInputGivesClearErrors) {
     RunResult r = run("crop " + kRender + " -o " + tmp("x.exr") + " --circle 256,abc,195");
     EXPECT_EQ(r.code, 2);

@@ -13,6 +13,7 @@
 #include "sphmap/merge.h"
 #include "sphmap/mirror_ball.h"
 #include "sphmap/resample.h"
+#include "sphmap/view_align.h"
 
 namespace sphmap::cli {
 namespace {
@@ -108,8 +109,20 @@ LoadedImage loadPhotos(const CropArgs& a, const std::string& cmd) {
     return first;
 }
 
-// Two photos of one ball, the second camera turned by --rotate-2 against the first: each view
-// found and modelled on its own, then fused (fuseViews) into the first camera's frame.
+// Two photos of one ball, the second camera turned by --rotate-2 against the first (or by the
+// rotation alignViews finds): each view found and modelled on its own, then fused (fuseViews)
+// into the first camera's frame.
+
+// Two inputs without --rotate-2 are brackets when they say so (--times, --align, or EXIF exposure
+// times that differ); otherwise they are two views of one ball.
+bool twoViewsOfOneBall(const CropArgs& a) {
+    if (a.inputs.size() != 2 || !a.rotate2.empty() || !a.times.empty() || a.align) return false;
+    const auto i1 = readImageInfo(a.inputs[0]), i2 = readImageInfo(a.inputs[1]);
+    if (!i1 || !i2) return false;  // loading reports the problem
+    const auto t1 = i1->exposureTime, t2 = i2->exposureTime;
+    if (!t1 || !t2 || !(*t1 > 0) || !(*t2 > 0)) return true;
+    return std::abs(*t1 - *t2) <= 0.01 * std::max(*t1, *t2);  // one exposure: not a bracket
+}
 
 // The output size a ball of pixel radius R supports (a sphere map of 2R, in the layout `to`),
 // unless --size gave one.
@@ -132,8 +145,9 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     if (a.inputs.size() != 2) throw UsageError("--rotate-2 fuses exactly two photos, got " + std::to_string(a.inputs.size()));
     if (!a.circle.empty() || !a.ellipse.empty()) throw UsageError("--circle/--ellipse apply to one photo; fusion detects each ball");
     if (a.orthographic || a.distance > 0) throw UsageError("fusion needs the focal length: --hfov, --focal-px or --focal-mm/--sensor-mm");
-    const auto r2 = parseTriple(a.rotate2);
-    if (!r2) throw UsageError("--rotate-2: expected yaw,pitch,roll in degrees, got '" + a.rotate2 + "'");
+    const bool findRotation = a.rotate2.empty() || a.rotate2 == "auto";
+    const auto r2 = findRotation ? std::optional<Vec3>(Vec3(0)) : parseTriple(a.rotate2);
+    if (!r2) throw UsageError("--rotate-2: expected yaw,pitch,roll in degrees or auto, got '" + a.rotate2 + "'");
     std::vector<LoadedImage> photos;
     std::vector<MirrorBallPhoto> balls;
     std::ostringstream json;
@@ -169,14 +183,42 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     if (!dstProj) throw UsageError("--size: " + dstProj.message());
     const ResampleOptions ro = resampleOptions(filter, rotation, cmd);
     FuseStats fs;
-    const Mat3 worldFromSecond = rotationFromYawPitchRoll(r2->x, r2->y, r2->z);
+    Mat3 worldFromSecond = rotationFromYawPitchRoll(r2->x, r2->y, r2->z);
+    json << "], \"rotation_2\": {";
+    if (findRotation) {
+        const auto t0 = std::chrono::steady_clock::now();
+        AlignOptions ao;
+        ao.reporter = makeReporter(cmd);
+        auto al = alignViews(AlignView{&photos[0].image, &balls[0]}, AlignView{&photos[1].image, &balls[1]}, ao);
+        if (!al)
+            throw RuntimeError(al.message() + " (" + a.inputs[0] + ", " + a.inputs[1] +
+                               "); give the second camera's rotation with --rotate-2 yaw,pitch,roll");
+        const double alignS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        worldFromSecond = al->firstFromSecond;
+        const Vec3 ypr = yawPitchRollFromRotation(worldFromSecond);
+        const RotationFit& f = al->fit;
+        note(cmd, "found the second camera's rotation: --rotate-2 " + num(ypr.x, 2) + "," + num(ypr.y, 2) + "," + num(ypr.z, 2) + " (" +
+                      std::to_string(f.inliers) + " of " + std::to_string(al->matches) + " feature matches agree, RMS residual " +
+                      num(f.rmsDeg, 3) + "°, confidence " + num(f.confidence, 2) + ", " + num(alignS, 2) + " s)");
+        if (f.confidence < 0.5)
+            warn(cmd, "the found rotation rests on few or clustered matches (confidence " + num(f.confidence, 2) +
+                          "): check the fused map, or give --rotate-2 yaw,pitch,roll");
+        json << "\"source\": \"found\", \"yaw_pitch_roll_deg\": [" << num(ypr.x) << ", " << num(ypr.y) << ", " << num(ypr.z)
+             << "], \"angle_deg\": " << num(rotationAngleDeg(worldFromSecond)) << ", \"features\": [" << al->features1 << ", "
+             << al->features2 << "], \"matches\": " << al->matches << ", \"inliers\": " << f.inliers << ", \"rms_deg\": "
+             << num(f.rmsDeg) << ", \"spread_deg\": " << num(f.spreadDeg, 2) << ", \"confidence\": " << num(f.confidence, 3)
+             << ", \"time_s\": " << num(alignS, 3);
+    } else {
+        json << "\"source\": \"--rotate-2\", \"yaw_pitch_roll_deg\": [" << num(r2->x) << ", " << num(r2->y) << ", " << num(r2->z) << "]";
+    }
+    json << "}";
     auto fused = fuseViews({BallView{&photos[0].image, &balls[0], Mat3(1.0)}, BallView{&photos[1].image, &balls[1], worldFromSecond}},
                            **dstProj, ro, &fs);
     if (!fused) throw RuntimeError(fused.message());
     writeOutput(a.output, *fused, to, a.out, a.inputs, cmd);
     note(cmd, "fused 2 views → " + std::string(layoutName(to)) + " " + std::to_string(outSize.x) + "×" + std::to_string(outSize.y) +
                   ", " + std::to_string(fs.uncovered) + " texels seen by neither → " + a.output);
-    json << "], \"uncovered_texels\": " << fs.uncovered << ", \"output\": {\"path\": " << jsonString(a.output)
+    json << ", \"uncovered_texels\": " << fs.uncovered << ", \"output\": {\"path\": " << jsonString(a.output)
          << ", \"width\": " << outSize.x << ", \"height\": " << outSize.y << "}}";
     if (a.json) std::cout << json.str() << std::endl;
     return kExitOk;
@@ -201,7 +243,7 @@ int runCrop(const CropArgs& a) {
     if (a.fit != "circle" && a.fit != "ellipse") throw UsageError("--fit: expected circle or ellipse, got '" + a.fit + "'");
     if (a.inputs.size() > 1 && !a.times.empty()) parseList(a.times, "--times", a.inputs.size());
 
-    if (!a.rotate2.empty()) return runFusion(a, to, filter, rotation, size);
+    if (!a.rotate2.empty() || twoViewsOfOneBall(a)) return runFusion(a, to, filter, rotation, size);
     const auto t0 = std::chrono::steady_clock::now();
     LoadedImage loaded = loadPhotos(a, cmd);
     const Image& photo = loaded.image;
@@ -370,7 +412,7 @@ int runCrop(const CropArgs& a) {
 
 std::function<int()> setupCrop(CLI::App& app) {
     auto a = std::make_shared<CropArgs>();
-    app.add_option("photos", a->inputs, "Photo of the mirror ball (JPEG/PNG/TIFF/EXR/HDR), or its 8-bit brackets (merged first)")
+    app.add_option("photos", a->inputs, "Photo of the mirror ball (JPEG/PNG/TIFF/EXR/HDR), its 8-bit brackets (merged first), or two views of it (fused)")
         ->required();
     app.add_option("-o,--output", a->output, "Output map (the format follows the extension)")->required();
     app.add_option("--to", a->to, "Output layout: " + layoutNameList())->capture_default_str();
@@ -397,7 +439,8 @@ std::function<int()> setupCrop(CLI::App& app) {
     app.add_flag("--orthographic", a->orthographic, "Use the orthographic (sphere-map) model even when the focal length is known");
     app.add_flag("--json", a->json, "Print the fitted ball, camera, blind cone and sampling figures as one JSON object on stdout");
     app.add_option("--rotate-2", a->rotate2,
-                   "Fuse two photos of one ball: the second camera's rotation yaw,pitch,roll (degrees) against the first");
+                   "Fuse two photos of one ball: the second camera's rotation yaw,pitch,roll (degrees) against the first, or auto "
+                   "(found by matching features; the default for two photos that are not brackets)");
     app.add_option("--times", a->times, "Exposure times t1,t2,... in seconds for brackets (default: EXIF)");
     app.add_flag("--align", a->align, "Align shifted brackets (OpenCV median-threshold bitmaps) before merging");
     addInputOptions(app, a->in);
@@ -409,7 +452,10 @@ Examples:
   sphmap crop ball.jpg -o probe.exr --to cube --focal-mm 50 --sensor-mm 36 --json
   sphmap crop ball.jpg -o probe.exr --circle 1210,980,620 --debug-overlay check.png
   sphmap crop b1.jpg b2.jpg b3.jpg -o probe.exr --times 0.01,0.04,0.16 --hfov 30   (brackets: merge, then crop)
-  sphmap crop front.jpg side.jpg -o probe.exr --hfov 30 --rotate-2 90,0,0     (two views 90° apart: no blind cone))");
+  sphmap crop front.jpg side.jpg -o probe.exr --hfov 30 --rotate-2 90,0,0     (two views 90° apart: no blind cone)
+  sphmap crop front.jpg side.jpg -o probe.exr --hfov 30 --json     (the rotation found by matching features, and printed)
+Two photos are brackets (merged) when --times, --align or their EXIF exposure times (differing) say so; otherwise they
+are two views of one ball.)");
     return [a] { return runCrop(*a); };
 }
 
