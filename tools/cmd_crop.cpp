@@ -188,6 +188,7 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     if (findRotation) {
         const auto t0 = std::chrono::steady_clock::now();
         AlignOptions ao;
+        ao.threads = globals().threads;
         ao.reporter = makeReporter(cmd);
         auto al = alignViews(AlignView{&photos[0].image, &balls[0]}, AlignView{&photos[1].image, &balls[1]}, ao);
         if (!al)

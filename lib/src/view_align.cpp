@@ -126,7 +126,7 @@ Result<Features> viewFeatures(const AlignView& view, const AlignOptions& o, int 
     for (int f = 0; f < 6; ++f) {
         lumas[f] = cv::Mat(size, size, CV_32F, cv::Scalar(0));
         masks[f] = cv::Mat(size, size, CV_8U, cv::Scalar(0));
-        parallelFor(size, 8, 0, [&](int y0, int y1) {
+        parallelFor(size, 8, o.threads, [&](int y0, int y1) {
             for (int y = y0; y < y1; ++y)
                 for (int x = 0; x < size; ++x) {
                     const Vec3 d = faces[size_t(f)].dirAt(x, y);

@@ -81,6 +81,7 @@ struct AlignOptions {
     double ratio = 0.8;           ///< Lowe's ratio test
     int maxFeaturesPerFace = 1500;
     RotationFitOptions fit;
+    int threads = 0;  ///< for unwrapping the views; 0 = library default (the result does not depend on it)
     Reporter reporter;
 };
 
