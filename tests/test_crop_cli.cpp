@@ -124,16 +124,17 @@ TEST(CropCli, TwoViewsFindTheirRotation) {
         std::smatch m;
         ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"yaw_pitch_roll_deg\":\\s*\\[([-0-9.]+),\\s*([-0-9.]+),\\s*([-0-9.]+)\\]")))
             << r.out;
-        // The truth is 90,0,0; test_view_align measures 0.35° of error on this pair (bound 1°).
+        // The truth is 90,0,0; test_view_align measures 0.11° of error on this pair (bound there 0.6°).
         EXPECT_NEAR(std::stod(m[1]), 90.0, 1.0);
         EXPECT_NEAR(std::stod(m[2]), 0.0, 1.0);
         EXPECT_NEAR(std::stod(m[3]), 0.0, 1.0);
         EXPECT_NE(r.out.find("\"source\": \"found\""), std::string::npos) << r.out;
         EXPECT_GE(jsonNumber(r.out, "inliers"), 40.0) << r.out;  // measured 94 of 97 matches
-        EXPECT_LT(jsonNumber(r.out, "rms_deg"), 1.0) << r.out;   // measured 0.25°
+        EXPECT_LT(jsonNumber(r.out, "rms_deg"), 1.0) << r.out;   // measured 0.19°
         EXPECT_EQ(jsonNumber(r.out, "uncovered_texels"), 0.0) << r.out;
         // stderr says what was found, in --rotate-2's own spelling.
-        EXPECT_NE(r.err.find("found the second camera's rotation: --rotate-2 90."), std::string::npos) << r.err;
+        EXPECT_TRUE(std::regex_search(r.err, std::regex("found the second camera's rotation: --rotate-2 [-0-9.]+,[-0-9.]+,[-0-9.]+ \\(")))
+            << r.err;
         auto img = readImage(out);
         ASSERT_TRUE(img.ok());
         EXPECT_EQ(img->image.at(0, img->image.height / 2)[3], 1.0f);  // behind the first ball: seen by the second

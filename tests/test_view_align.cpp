@@ -2,6 +2,7 @@
 // directions (exact up to noise, robust to outliers, fails on nonsense), the yaw/pitch/roll
 // convention, and feature matching on POV-Ray renders whose rotation is known:
 //  - data/renders/venice_view{0,90}_fov30.jpg: the second camera turned +90° about the ball (+y);
+//  - data/renders/venice_view150_fov30.jpg: turned +150° about +y;
 //  - data/renders/venice_yaw60_elev30_fov30.jpg: a camera 60° round and 30° up, looking at the
 //    ball (mirror_ball_lookat.pov, see data/renders/README.md).
 // All: ball of radius 1 at distance 5, 30° horizontal field of view, 512² pixels.
@@ -235,7 +236,11 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
     const Mat3& r = al->firstFromSecond;
     const double err = errorDeg(r, pc.truth);
     const Vec3 ypr = yawPitchRollFromRotation(r), tr = yawPitchRollFromRotation(pc.truth);
-    const double eFound = fusedError({&a, &b}, {Mat3(1.0), r});
+    // The views with the outlines the alignment refined.
+    LoadedView a2 = a, b2 = b;
+    a2.ball = MirrorBallPhoto::perspective(512, 512, renderCamera(), *coneFromOutline(al->outline1, renderCamera()));
+    b2.ball = MirrorBallPhoto::perspective(512, 512, renderCamera(), *coneFromOutline(al->outline2, renderCamera()));
+    const double eFound = fusedError({&a2, &b2}, {Mat3(1.0), r});
     const double eTrue = fusedError({&a, &b}, {Mat3(1.0), pc.truth});
     const double eA = fusedError({&a}, {Mat3(1.0)});
     const double eB = fusedError({&b}, {pc.truth});
@@ -243,30 +248,64 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
                 "rms %.3f°, spread %.1f°, confidence %.2f\n",
                 pc.second, ypr.x, ypr.y, ypr.z, tr.x, tr.y, tr.z, err, al->features1, al->features2, al->matches, al->fit.inliers,
                 al->fit.rmsDeg, al->fit.spreadDeg, al->fit.confidence);
+    const auto shift = [](const BallOutline& from, const BallOutline& to) {
+        char b[96];
+        std::snprintf(b, sizeof b, "centre %+.2f,%+.2f r %+.2f px", to.center.x - from.center.x, to.center.y - from.center.y,
+                      to.meanRadius() - from.meanRadius());
+        return std::string(b);
+    };
+    std::printf("  outlines %s: view 1 %s, view 2 %s (rigid rms %.3f°)\n", al->outlinesRefined ? "refined" : "kept",
+                shift(a.ball.outline(), al->outline1).c_str(), shift(b.ball.outline(), al->outline2).c_str(), al->rigidRmsDeg);
     std::printf("  whole-sphere relative RMSE: fused with the found rotation %.4f, with the true one %.4f; view 0 alone %.4f, "
                 "second alone %.4f\n",
                 eFound, eTrue, eA, eB);
+    // The rotation alone (no outline refinement), for comparison.
+    AlignOptions rigidOnly;
+    rigidOnly.refineOutlines = false;
+    auto rigid = alignViews(AlignView{&a.image, &a.ball}, AlignView{&b.image, &b.ball}, rigidOnly);
+    ASSERT_TRUE(rigid.ok()) << rigid.message();
+    std::printf("  rotation alone: error %.3f°, fused %.4f\n", errorDeg(rigid->firstFromSecond, pc.truth),
+                fusedError({&a, &b}, {Mat3(1.0), rigid->firstFromSecond}));
+    // Refinement brings detected outlines nearer the truth (circle of 195.0 px at 256, 256): RMS
+    // over centre x, y and radius of both views.
+    const auto outlineRms = [](const BallOutline& o1, const BallOutline& o2) {
+        double s = 0;
+        for (const BallOutline* o : {&o1, &o2})
+            s += std::pow(o->center.x - 256, 2) + std::pow(o->center.y - 256, 2) + std::pow(o->meanRadius() - 195, 2);
+        return std::sqrt(s / 6);
+    };
+    const double before = outlineRms(a.ball.outline(), b.ball.outline()), after = outlineRms(al->outline1, al->outline2);
+    std::printf("  outline error (RMS of centre and radius, both views): detected %.3f px, refined %.3f px\n", before, after);
+    // Measured 0.238 → 0.102 px (90° pair), 0.271 → 0.095 px (150° pair), and on a 120° pair not
+    // bundled 0.329 → 0.321 px: never worse; 0.02 px of margin for pairs where it gains little.
+    if (!pc.trueCone) EXPECT_LT(after, before + 0.02);
     EXPECT_NEAR(glm::determinant(r), 1.0, 1e-12);
     EXPECT_LT(err, maxErrorDeg);
-    // Measured 94 and 62 inliers (of 97 and 66 matches); 40 still fixes a rotation well.
+    // Measured 94, 61 and 90 inliers (of 97, 66 and 94 matches); 40 still fixes a rotation well.
     EXPECT_GE(al->fit.inliers, 40u);
-    // "As good as the true rotation": measured 0.96× (90° pair: the found rotation also absorbs
-    // some of the detected circles' error) and 1.02× (60/30 pair) the true rotation's error; the
-    // rotations differ by 0.2–0.4°, under a texel (0.59°) of the 612-wide latlong. 5 % margin.
+    // "As good as the true rotation (with the detected outlines)": measured 0.90× (90° pair),
+    // 1.035× (60/30 pair) and 0.99× (150° pair) of its error: the refined outlines beat the
+    // detected ones, and the rotations differ by 0.1–0.25°, under half a texel (0.59°) of the
+    // 612-wide latlong. 5 % allowed.
     EXPECT_LT(eFound, 1.05 * eTrue);
     EXPECT_LT(eFound, eA);
     EXPECT_LT(eFound, eB);
 }
 
-// Measured rotation errors: 0.35° (90° pair, balls detected), 0.22° (60/30 pair); features are
-// located to about a face texel (0.4° at scale 1.5 on a ball of R = 195 px), and the detected
-// circles are off by up to 0.4 px. 1° is about 3× the larger.
-TEST(ViewAlign, RendersNinetyDegreesApart) { checkPair({"venice_view90_fov30.jpg", rotationFromYawPitchRoll(90, 0, 0)}, 1.0); }
+// Measured rotation errors with outline refinement: 0.11° (90° pair), 0.17° (60/30 pair), 0.25°
+// (150° pair); without it 0.32°, 0.22°, 0.70° (the detected circles are off by up to 0.4 px).
+// 0.6° is 2.4× the largest.
+TEST(ViewAlign, RendersNinetyDegreesApart) { checkPair({"venice_view90_fov30.jpg", rotationFromYawPitchRoll(90, 0, 0)}, 0.6); }
 
 TEST(ViewAlign, RendersSixtyRoundThirtyUp) {
     // detectBall is not sure of this ball (confidence 0.17: the reflected pavement meets the
     // pavement behind the ball along most of the rim), so this case takes its true cone.
-    checkPair({"venice_yaw60_elev30_fov30.jpg", yawElevRotation(60, 30), true}, 1.0);
+    checkPair({"venice_yaw60_elev30_fov30.jpg", yawElevRotation(60, 30), true}, 0.6);
+}
+
+TEST(ViewAlign, RendersHundredFiftyDegreesApart) {
+    // The views overlap only 75°–125° from each front, where the sphere map is 2–6× anisotropic.
+    checkPair({"venice_view150_fov30.jpg", rotationFromYawPitchRoll(150, 0, 0)}, 0.6);
 }
 
 TEST(ViewAlign, TruthOfTheLookAtCameraMatchesTheYawConvention) {

@@ -201,6 +201,20 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
         note(cmd, "found the second camera's rotation: --rotate-2 " + num(ypr.x, 2) + "," + num(ypr.y, 2) + "," + num(ypr.z, 2) + " (" +
                       std::to_string(f.inliers) + " of " + std::to_string(al->matches) + " feature matches agree, RMS residual " +
                       num(f.rmsDeg, 3) + "°, confidence " + num(f.confidence, 2) + ", " + num(alignS, 2) + " s)");
+        // The matches also refine both outlines: fuse with those.
+        std::string moved;
+        if (al->outlinesRefined) {
+            const BallOutline* refined[2] = {&al->outline1, &al->outline2};
+            for (size_t i = 0; i < 2; ++i) {
+                const BallOutline& o = balls[i].outline();
+                moved += (i ? ", " : "") + std::string("[") + num(refined[i]->center.x - o.center.x, 3) + ", " +
+                         num(refined[i]->center.y - o.center.y, 3) + ", " + num(refined[i]->meanRadius() - o.meanRadius(), 3) + "]";
+                auto cone = coneFromOutline(*refined[i], balls[i].camera());
+                if (!cone) throw RuntimeError("the refined outline gives no cone (" + a.inputs[i] + ")");
+                balls[i] = MirrorBallPhoto::perspective(balls[i].width(), balls[i].height(), balls[i].camera(), *cone);
+            }
+            note(cmd, "outlines refined by the matches: centre and radius moved by " + moved + " px");
+        }
         if (f.confidence < 0.5)
             warn(cmd, "the found rotation rests on few or clustered matches (confidence " + num(f.confidence, 2) +
                           "): check the fused map, or give --rotate-2 yaw,pitch,roll");
@@ -208,7 +222,9 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
              << "], \"angle_deg\": " << num(rotationAngleDeg(worldFromSecond)) << ", \"features\": [" << al->features1 << ", "
              << al->features2 << "], \"matches\": " << al->matches << ", \"inliers\": " << f.inliers << ", \"rms_deg\": "
              << num(f.rmsDeg) << ", \"spread_deg\": " << num(f.spreadDeg, 2) << ", \"confidence\": " << num(f.confidence, 3)
-             << ", \"time_s\": " << num(alignS, 3);
+             << ", \"rigid_rms_deg\": " << num(al->rigidRmsDeg) << ", \"outlines_refined\": " << (al->outlinesRefined ? "true" : "false");
+        if (al->outlinesRefined) json << ", \"outline_shift_px\": [" << moved << "]";
+        json << ", \"time_s\": " << num(alignS, 3);
     } else {
         json << "\"source\": \"--rotate-2\", \"yaw_pitch_roll_deg\": [" << num(r2->x) << ", " << num(r2->y) << ", " << num(r2->z) << "]";
     }

@@ -1,7 +1,7 @@
 // ../../../shared/data/renders/mirror_ball.pov with look_at <LX, LY, 0> (camera beside the ball) and the
 // camera turned YAW degrees about the ball (+y). venice_offaxis_fov50.jpg: env.hdr =
 // polyhaven_venice.hdr, FOV=50 DIST=6 LX=1.0 LY=-0.6; venice_view{0,90}_fov30.jpg: FOV=30 DIST=5
-// YAW=0 / 90; venice_yaw60_elev30_fov30.jpg: FOV=30 DIST=5 YAW=60 ELEV=30 (the camera ELEV degrees
+// YAW=0 / 90 / 150; venice_yaw60_elev30_fov30.jpg: FOV=30 DIST=5 YAW=60 ELEV=30 (the camera ELEV degrees
 // above the ball's equator, still looking at it). Then: oiiotool out.exr --ch R,G,B --colorconvert
 // linear sRGB --compression jpeg:92 (95 for the views).
 // Perfect mirror sphere (analytic, radius 1) inside a latlong HDR environment.

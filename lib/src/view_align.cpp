@@ -99,8 +99,9 @@ std::optional<double> lumaAt(const Image& img, const Vec2& p) {
 }
 
 struct Features {
-    std::vector<Vec3> dirs;  // camera frame
-    cv::Mat descriptors;     // one row per direction
+    std::vector<Vec3> dirs;     // camera frame
+    std::vector<Vec2> pixels;   // where the photo shows them
+    cv::Mat descriptors;        // one row per direction
 };
 
 // Unwraps one view to the widened faces, finds SIFT features where the view samples well, and
@@ -163,9 +164,16 @@ Result<Features> viewFeatures(const AlignView& view, const AlignOptions& o, int 
         cv::Mat desc;
         sift->detectAndCompute(grey, mask, kps, desc);
         for (size_t i = 0; i < kps.size(); ++i) {
-            const Vec3 d = faces[size_t(f)].dirAt(kps[i].pt.x, kps[i].pt.y);
+            // OpenCV 4.6's SIFT finds keypoints on the face doubled with INTER_LINEAR (its pixel
+            // u shows face position u/2 − 0.25) but reports u/2: 0.25 px too far right and down
+            // (the shift 4.8's enable_precise_upscale removes). Measured on the renders with their
+            // true outlines: RMS residual 0.14–0.28° with the correction, 0.15–0.30° without.
+            const Vec3 d = faces[size_t(f)].dirAt(kps[i].pt.x - 0.25, kps[i].pt.y - 0.25);
             if (!faces[size_t(f)].owns(d)) continue;
+            const auto p = ball.dirToPixel(d);
+            if (!p) continue;
             out.dirs.push_back(d);
+            out.pixels.push_back(*p);
             out.descriptors.push_back(desc.row(int(i)));
         }
         o.reporter.step("align: features", (index - 1 + (f + 1) / 6.0) / 2.0);
@@ -173,9 +181,9 @@ Result<Features> viewFeatures(const AlignView& view, const AlignOptions& o, int 
     return out;
 }
 
-// Lowe's ratio test both ways and the mutual check.
-std::vector<DirectionPair> matchFeatures(const Features& a, const Features& b, double ratio) {
-    std::vector<DirectionPair> pairs;
+// Lowe's ratio test both ways and the mutual check: index pairs (a, b).
+std::vector<std::pair<size_t, size_t>> matchFeatures(const Features& a, const Features& b, double ratio) {
+    std::vector<std::pair<size_t, size_t>> pairs;
     if (a.descriptors.rows < 2 || b.descriptors.rows < 2) return pairs;
     cv::BFMatcher matcher(cv::NORM_L2);
     std::vector<std::vector<cv::DMatch>> ab, ba;
@@ -190,9 +198,130 @@ std::vector<DirectionPair> matchFeatures(const Features& a, const Features& b, d
     for (const auto& m : ab) {
         if (m.empty()) continue;
         const int j = best(m);
-        if (j >= 0 && back[size_t(j)] == m[0].queryIdx) pairs.push_back({a.dirs[size_t(m[0].queryIdx)], b.dirs[size_t(j)]});
+        if (j >= 0 && back[size_t(j)] == m[0].queryIdx) pairs.emplace_back(size_t(m[0].queryIdx), size_t(j));
     }
     return pairs;
+}
+
+// ---- joint refinement of the rotation and the outlines
+
+// Rodrigues: the rotation by |w| about w.
+Mat3 rotationFromVector(const Vec3& w) {
+    const double t = glm::length(w);
+    if (!(t > 1e-300)) return Mat3(1.0);
+    const Vec3 k = w / t;
+    const Mat3 kx(Vec3(0, k.z, -k.y), Vec3(-k.z, 0, k.x), Vec3(k.y, -k.x, 0));  // columns of [k]×
+    return Mat3(1.0) + std::sin(t) * kx + (1 - std::cos(t)) * (kx * kx);
+}
+
+// The outline moved by (dx, dy) and grown by dr (both semi-axes).
+BallOutline adjusted(const BallOutline& o, const double* d) {
+    BallOutline s = o;
+    s.center += Vec2(d[0], d[1]);
+    s.semiMajor += d[2];
+    s.semiMinor += d[2];
+    return s;
+}
+
+// The same ball model with another outline.
+std::optional<MirrorBallPhoto> withOutline(const MirrorBallPhoto& ball, const BallOutline& o) {
+    if (!(o.semiMinor > 1)) return std::nullopt;
+    if (ball.model() == BallModel::Perspective) {
+        const auto cone = coneFromOutline(o, ball.camera());
+        if (!cone) return std::nullopt;
+        return MirrorBallPhoto::perspective(ball.width(), ball.height(), ball.camera(), *cone);
+    }
+    return MirrorBallPhoto::orthographic(ball.width(), ball.height(), o.center, o.meanRadius());
+}
+
+struct Refined {
+    Mat3 firstFromSecond;
+    BallOutline outline1, outline2;
+};
+
+// Minimises Σ |d₁ − R·d₂|²/σ_f² + Σ δ²/σ_px² over R and the outline changes δ (3 per view),
+// d the directions of the matched pixels under the changed outlines: Levenberg–Marquardt with
+// central differences.
+std::optional<Refined> refineJointly(const MirrorBallPhoto& ball1, const MirrorBallPhoto& ball2, const std::vector<Vec2>& px1,
+                                     const std::vector<Vec2>& px2, const Mat3& r0, const AlignOptions& o) {
+    constexpr int kParams = 9;  // rotation vector (rad), view 1 dx dy dr, view 2 dx dy dr (px)
+    const size_t n = px1.size();
+    const double sf = o.featureSigmaDeg * kDeg, sp = o.outlineSigmaPx;
+    if (n < 3 || !(sf > 0) || !(sp > 0)) return std::nullopt;
+    const auto residuals = [&](const std::array<double, kParams>& x, std::vector<double>& r) {
+        const auto b1 = withOutline(ball1, adjusted(ball1.outline(), &x[3]));
+        const auto b2 = withOutline(ball2, adjusted(ball2.outline(), &x[6]));
+        if (!b1 || !b2) return false;
+        const Mat3 rot = rotationFromVector(Vec3(x[0], x[1], x[2])) * r0;
+        r.assign(3 * n + 6, 0.0);
+        for (size_t i = 0; i < n; ++i) {
+            const Vec3 e = (b1->pixelToDirExtended(px1[i]) - rot * b2->pixelToDirExtended(px2[i])) / sf;
+            for (int c = 0; c < 3; ++c) r[3 * i + size_t(c)] = e[c];
+        }
+        for (int k = 0; k < 6; ++k) r[3 * n + size_t(k)] = x[size_t(3 + k)] / sp;
+        return true;
+    };
+    const auto cost = [](const std::vector<double>& r) {
+        double c = 0;
+        for (double v : r) c += v * v;
+        return c;
+    };
+    std::array<double, kParams> x{};
+    std::vector<double> r, rp, rm;
+    if (!residuals(x, r)) return std::nullopt;
+    double c0 = cost(r), lambda = 1e-3;
+    for (int it = 0; it < 15; ++it) {
+        // J by central differences: 1e-5 rad and 0.01 px, far below the solution's scale.
+        cv::Mat jtj = cv::Mat::zeros(kParams, kParams, CV_64F), jtr = cv::Mat::zeros(kParams, 1, CV_64F);
+        std::vector<std::vector<double>> cols(kParams);
+        for (int k = 0; k < kParams; ++k) {
+            const double h = k < 3 ? 1e-5 : 0.01;
+            auto xp = x, xm = x;
+            xp[size_t(k)] += h;
+            xm[size_t(k)] -= h;
+            if (!residuals(xp, rp) || !residuals(xm, rm)) return std::nullopt;
+            cols[size_t(k)].resize(r.size());
+            for (size_t i = 0; i < r.size(); ++i) cols[size_t(k)][i] = (rp[i] - rm[i]) / (2 * h);
+        }
+        for (int a = 0; a < kParams; ++a) {
+            for (int b = a; b < kParams; ++b) {
+                double s = 0;
+                for (size_t i = 0; i < r.size(); ++i) s += cols[size_t(a)][i] * cols[size_t(b)][i];
+                jtj.at<double>(a, b) = jtj.at<double>(b, a) = s;
+            }
+            double s = 0;
+            for (size_t i = 0; i < r.size(); ++i) s += cols[size_t(a)][i] * r[i];
+            jtr.at<double>(a) = s;
+        }
+        bool improved = false;
+        for (int tries = 0; tries < 8 && !improved; ++tries) {
+            cv::Mat a = jtj.clone();
+            for (int k = 0; k < kParams; ++k) a.at<double>(k, k) *= 1 + lambda;
+            cv::Mat step;
+            if (!cv::solve(a, -jtr, step, cv::DECOMP_CHOLESKY)) {
+                lambda *= 10;
+                continue;
+            }
+            auto xn = x;
+            for (int k = 0; k < kParams; ++k) xn[size_t(k)] += step.at<double>(k);
+            std::vector<double> rn;
+            if (residuals(xn, rn) && cost(rn) < c0) {
+                const double gain = c0 - cost(rn);
+                x = xn;
+                r = std::move(rn);
+                c0 = cost(r);
+                lambda = std::max(1e-7, lambda / 10);
+                improved = true;
+                if (gain < 1e-9 * c0) it = 1000;  // converged
+            } else {
+                lambda *= 10;
+            }
+        }
+        if (!improved) break;
+    }
+    for (double v : x)
+        if (!std::isfinite(v)) return std::nullopt;
+    return Refined{rotationFromVector(Vec3(x[0], x[1], x[2])) * r0, adjusted(ball1.outline(), &x[3]), adjusted(ball2.outline(), &x[6])};
 }
 
 } // namespace
@@ -344,7 +473,8 @@ Result<ViewAlignment> alignViews(const AlignView& first, const AlignView& second
     ViewAlignment out;
     out.features1 = fa->dirs.size();
     out.features2 = fb->dirs.size();
-    out.pairs = matchFeatures(*fa, *fb, options.ratio);
+    const auto matched = matchFeatures(*fa, *fb, options.ratio);
+    for (const auto& [i, j] : matched) out.pairs.push_back({fa->dirs[i], fb->dirs[j]});
     out.matches = out.pairs.size();
     auto fit = fitRotation(out.pairs, options.fit);
     if (!fit)
@@ -352,6 +482,45 @@ Result<ViewAlignment> alignViews(const AlignView& first, const AlignView& second
                              std::to_string(out.features2) + " features, " + std::to_string(out.matches) + " matches)");
     out.fit = std::move(*fit);
     out.firstFromSecond = out.fit.firstFromSecond;
+    out.rigidRmsDeg = out.fit.rmsDeg;
+    out.outline1 = first.ball->outline();
+    out.outline2 = second.ball->outline();
+    if (!options.refineOutlines) return out;
+
+    // Refine on the inliers; keep it when the inliers of the refined model fit it better.
+    std::vector<Vec2> px1, px2;
+    for (size_t k : out.fit.inlierIndices) {
+        px1.push_back(fa->pixels[matched[k].first]);
+        px2.push_back(fb->pixels[matched[k].second]);
+    }
+    const auto refined = refineJointly(*first.ball, *second.ball, px1, px2, out.firstFromSecond, options);
+    if (!refined) return out;
+    const auto b1 = withOutline(*first.ball, refined->outline1), b2 = withOutline(*second.ball, refined->outline2);
+    if (!b1 || !b2) return out;
+    std::vector<DirectionPair> pairs;
+    for (const auto& [i, j] : matched) pairs.push_back({b1->pixelToDirExtended(fa->pixels[i]), b2->pixelToDirExtended(fb->pixels[j])});
+    const auto rmsOver = [&](const std::vector<size_t>& idx) {
+        double sq = 0;
+        for (size_t i : idx) {
+            const double e = angleBetween(pairs[i].first, refined->firstFromSecond * pairs[i].second);
+            sq += e * e;
+        }
+        return std::sqrt(sq / double(std::max<size_t>(idx.size(), 1))) / kDeg;
+    };
+    // Better on the pairs it was fitted to, or not taken.
+    if (!(rmsOver(out.fit.inlierIndices) < out.fit.rmsDeg)) return out;
+    const double cosThr = std::cos(options.fit.inlierThresholdDeg * kDeg);
+    std::vector<size_t> in = inliersOf(pairs, refined->firstFromSecond, cosThr);
+    if (in.size() < std::max<size_t>(options.fit.minInliers, 2)) return out;
+    const double rms = rmsOver(in);
+    out.pairs = std::move(pairs);
+    out.fit.firstFromSecond = out.firstFromSecond = refined->firstFromSecond;
+    out.fit.inliers = in.size();
+    out.fit.inlierIndices = std::move(in);
+    out.fit.rmsDeg = rms;
+    out.outline1 = refined->outline1;
+    out.outline2 = refined->outline2;
+    out.outlinesRefined = true;
     return out;
 }
 

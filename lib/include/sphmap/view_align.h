@@ -81,6 +81,13 @@ struct AlignOptions {
     double ratio = 0.8;           ///< Lowe's ratio test
     int maxFeaturesPerFace = 1500;
     RotationFitOptions fit;
+    /// Then refine the rotation and both balls' outlines (centre and radius) together on the
+    /// inliers: the matched features pin down errors of the detected outlines (a 0.4 px error in
+    /// the radius turns directions 75° from a view's front by about 0.3°), which the rotation alone
+    /// would absorb as a compromise. Least squares with the outlines held near the detected ones.
+    bool refineOutlines = true;
+    double outlineSigmaPx = 0.5;    ///< prior on each outline parameter's error (detection: 0.2–0.4 px on the renders)
+    double featureSigmaDeg = 0.2;   ///< a matched direction's error (measured RMS with true outlines: 0.15–0.3°)
     int threads = 0;  ///< for unwrapping the views; 0 = library default (the result does not depend on it)
     Reporter reporter;
 };
@@ -94,6 +101,11 @@ struct ViewAlignment {
     size_t features1 = 0, features2 = 0;  ///< features kept in each view
     size_t matches = 0;                   ///< mutual ratio-test matches (the pairs the fit saw)
     std::vector<DirectionPair> pairs;     ///< the matched directions (fit.inlierIndices index them)
+    /// The balls' outlines after refinement (the given ones when refineOutlines is off or did
+    /// not lower the residual): rebuild the views' MirrorBallPhoto from these before fusing.
+    BallOutline outline1, outline2;
+    bool outlinesRefined = false;
+    double rigidRmsDeg = 0;  ///< the inliers' RMS residual before refinement (fit.rmsDeg is after)
 };
 
 /// Finds the rotation of view 2's camera frame against view 1's by matching features between the
