@@ -124,7 +124,7 @@ TEST(CropCli, TwoViewsFindTheirRotation) {
         std::smatch m;
         ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"yaw_pitch_roll_deg\":\\s*\\[([-0-9.]+),\\s*([-0-9.]+),\\s*([-0-9.]+)\\]")))
             << r.out;
-        // The truth is 90,0,0; test_view_align measures 0.11° of error on this pair (bound there 0.6°).
+        // The truth is 90,0,0; test_view_align measures 0.09° of error on this pair (bound there 0.6°).
         EXPECT_NEAR(std::stod(m[1]), 90.0, 1.0);
         EXPECT_NEAR(std::stod(m[2]), 0.0, 1.0);
         EXPECT_NEAR(std::stod(m[3]), 0.0, 1.0);

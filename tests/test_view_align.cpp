@@ -276,25 +276,25 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
     };
     const double before = outlineRms(a.ball.outline(), b.ball.outline()), after = outlineRms(al->outline1, al->outline2);
     std::printf("  outline error (RMS of centre and radius, both views): detected %.3f px, refined %.3f px\n", before, after);
-    // Measured 0.238 → 0.102 px (90° pair), 0.271 → 0.095 px (150° pair), and on a 120° pair not
-    // bundled 0.329 → 0.321 px: never worse; 0.02 px of margin for pairs where it gains little.
+    // Measured 0.238 → 0.094 px (90° pair), 0.271 → 0.077 px (150° pair); 0.02 px of margin
+    // for pairs where it gains little (0.329 → 0.321 px on a 120° pair with σ = 0.5 px).
     if (!pc.trueCone) EXPECT_LT(after, before + 0.02);
     EXPECT_NEAR(glm::determinant(r), 1.0, 1e-12);
     EXPECT_LT(err, maxErrorDeg);
     // Measured 94, 61 and 90 inliers (of 97, 66 and 94 matches); 40 still fixes a rotation well.
     EXPECT_GE(al->fit.inliers, 40u);
     // "As good as the true rotation (with the detected outlines)": measured 0.90× (90° pair),
-    // 1.035× (60/30 pair) and 0.99× (150° pair) of its error: the refined outlines beat the
-    // detected ones, and the rotations differ by 0.1–0.25°, under half a texel (0.59°) of the
+    // 1.00× (60/30 pair) and 0.98× (150° pair) of its error: the refined outlines beat the
+    // detected ones, and the rotations differ by 0.1–0.2°, a third of a texel (0.59°) of the
     // 612-wide latlong. 5 % allowed.
     EXPECT_LT(eFound, 1.05 * eTrue);
     EXPECT_LT(eFound, eA);
     EXPECT_LT(eFound, eB);
 }
 
-// Measured rotation errors with outline refinement: 0.11° (90° pair), 0.17° (60/30 pair), 0.25°
+// Measured rotation errors with outline refinement: 0.09° (90° pair), 0.16° (60/30 pair), 0.20°
 // (150° pair); without it 0.32°, 0.22°, 0.70° (the detected circles are off by up to 0.4 px).
-// 0.6° is 2.4× the largest.
+// 0.6° is 3× the largest.
 TEST(ViewAlign, RendersNinetyDegreesApart) { checkPair({"venice_view90_fov30.jpg", rotationFromYawPitchRoll(90, 0, 0)}, 0.6); }
 
 TEST(ViewAlign, RendersSixtyRoundThirtyUp) {

@@ -86,7 +86,9 @@ struct AlignOptions {
     /// the radius turns directions 75° from a view's front by about 0.3°), which the rotation alone
     /// would absorb as a compromise. Least squares with the outlines held near the detected ones.
     bool refineOutlines = true;
-    double outlineSigmaPx = 0.5;    ///< prior on each outline parameter's error (detection: 0.2–0.4 px on the renders)
+    /// Prior on each outline parameter's error (detection is off by 0.2–0.4 px on the renders;
+    /// 0.3 gave smaller rotation errors there than 0.5 on the three bundled pairs).
+    double outlineSigmaPx = 0.3;
     double featureSigmaDeg = 0.2;   ///< a matched direction's error (measured RMS with true outlines: 0.15–0.3°)
     int threads = 0;  ///< for unwrapping the views; 0 = library default (the result does not depend on it)
     Reporter reporter;
