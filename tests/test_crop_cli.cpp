@@ -147,6 +147,11 @@ TEST(CropCli, TwoViewsFindTheirRotation) {
     r = run("crop " + views + " -o " + tmp("given.exr") + " --hfov 30 --rotate-2 sideways");
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("auto"), std::string::npos) << r.err;
+    // Taken as views without being asked: errors say so, and how to get brackets instead.
+    r = run("crop " + views + " -o " + tmp("given.exr"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("focal length"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("for brackets give --times"), std::string::npos) << r.err;
     // With --times the two photos are brackets, as before (and these two do not line up).
     r = run("crop " + views + " -o " + tmp("brackets.exr") + " --hfov 30 --times 0.01,0.04");
     EXPECT_NE(r.err.find("bracket"), std::string::npos) << r.err;

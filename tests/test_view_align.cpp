@@ -22,6 +22,8 @@
 #include "sphmap/mirror_ball.h"
 #include "sphmap/view_align.h"
 
+#include <opencv2/imgproc.hpp>
+
 using namespace sphmap;
 
 namespace {
@@ -306,6 +308,35 @@ TEST(ViewAlign, RendersSixtyRoundThirtyUp) {
 TEST(ViewAlign, RendersHundredFiftyDegreesApart) {
     // The views overlap only 75°–125° from each front, where the sphere map is 2–6× anisotropic.
     checkPair({"venice_view150_fov30.jpg", rotationFromYawPitchRoll(150, 0, 0)}, 0.6);
+}
+
+TEST(ViewAlign, BigBallsAreMatchedOnAReducedPhoto) {
+    // The 90° pair scaled 2× (R = 390 px) with faces capped at 250 texels: the photo is reduced 2×
+    // before unwrapping (the path a 12 MP photo takes with the default cap).
+    const auto scaled = [](const std::string& file) {
+        auto img = readImage(kOwn + file);
+        EXPECT_TRUE(img.ok());
+        const Image& s = img->image;
+        cv::Mat src(s.height, s.width, CV_32FC3, const_cast<float*>(s.pixels.data())), dst;
+        cv::resize(src, dst, cv::Size(2 * s.width, 2 * s.height), 0, 0, cv::INTER_LINEAR);
+        Image out(dst.cols, dst.rows, 3);
+        std::copy(dst.ptr<float>(), dst.ptr<float>() + out.pixels.size(), out.pixels.begin());
+        return out;
+    };
+    const Image a = scaled("venice_view0_fov30.jpg"), b = scaled("venice_view90_fov30.jpg");
+    const PinholeCamera cam{512.0 / std::tan(15 * kDeg), Vec2(512, 512)};
+    auto da = detectBall(a), db = detectBall(b);
+    ASSERT_TRUE(da.ok() && db.ok());
+    const auto ballA = MirrorBallPhoto::perspective(1024, 1024, cam, *coneFromOutline(da->outline, cam));
+    const auto ballB = MirrorBallPhoto::perspective(1024, 1024, cam, *coneFromOutline(db->outline, cam));
+    AlignOptions o;
+    o.maxFaceSize = 250;  // 81 texels per radian against the ball centre's 195 photo pixels: reduced 2×
+    auto al = alignViews(AlignView{&a, &ballA}, AlignView{&b, &ballB}, o);
+    ASSERT_TRUE(al.ok()) << al.message();
+    const double err = errorDeg(al->firstFromSecond, rotationFromYawPitchRoll(90, 0, 0));
+    std::printf("2× scaled, faces of 250: error %.3f°, %zu inliers of %zu matches\n", err, al->fit.inliers, al->matches);
+    EXPECT_LT(err, 0.6);  // measured 0.25° (a face texel is 0.7° here, 0.39° at the pair's own size): the pairs' bound
+    EXPECT_GE(al->fit.inliers, 40u);
 }
 
 TEST(ViewAlign, TruthOfTheLookAtCameraMatchesTheYawConvention) {

@@ -143,9 +143,17 @@ ResampleOptions resampleOptions(Filter filter, const Mat3& rotation, const std::
 int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation, const std::optional<glm::ivec2>& size) {
     const std::string cmd = "crop";
     if (a.inputs.size() != 2) throw UsageError("--rotate-2 fuses exactly two photos, got " + std::to_string(a.inputs.size()));
-    if (!a.circle.empty() || !a.ellipse.empty()) throw UsageError("--circle/--ellipse apply to one photo; fusion detects each ball");
-    if (a.orthographic || a.distance > 0) throw UsageError("fusion needs the focal length: --hfov, --focal-px or --focal-mm/--sensor-mm");
+    // Two photos taken as views without being asked: say so, and how to merge them instead.
+    const std::string asViews = a.rotate2.empty() ? " (two photos without an exposure bracket are two views of one ball; "
+                                                    "for brackets give --times)" : "";
+    if (!a.circle.empty() || !a.ellipse.empty())
+        throw UsageError("--circle/--ellipse apply to one photo; fusion detects each ball" + asViews);
+    if (a.orthographic || a.distance > 0)
+        throw UsageError("fusion needs the focal length: --hfov, --focal-px or --focal-mm/--sensor-mm" + asViews);
     const bool findRotation = a.rotate2.empty() || a.rotate2 == "auto";
+    if (a.rotate2.empty())
+        note(cmd, "two photos, not an exposure bracket (no --times, EXIF exposure times missing or equal): fusing them as two "
+                  "views of one ball");
     const auto r2 = findRotation ? std::optional<Vec3>(Vec3(0)) : parseTriple(a.rotate2);
     if (!r2) throw UsageError("--rotate-2: expected yaw,pitch,roll in degrees or auto, got '" + a.rotate2 + "'");
     std::vector<LoadedImage> photos;
@@ -169,7 +177,7 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
         else if (a.focalMm > 0) cam.focalPx = a.focalMm / a.sensorMm * img.width;
         else if (photos.back().info.focalLength35mm && *photos.back().info.focalLength35mm > 0)
             cam.focalPx = *photos.back().info.focalLength35mm / kFullFrameDiagonalMm * std::hypot(double(img.width), double(img.height));
-        else throw UsageError("fusion needs the focal length (--hfov, --focal-px, --focal-mm/--sensor-mm or EXIF) (" + a.inputs[i] + ")");
+        else throw UsageError("fusion needs the focal length (--hfov, --focal-px, --focal-mm/--sensor-mm or EXIF) (" + a.inputs[i] + ")" + asViews);
         auto cone = coneFromOutline(det->outline, cam);
         if (!cone) throw RuntimeError("the outline and focal length give no cone (" + a.inputs[i] + ")");
         balls.push_back(MirrorBallPhoto::perspective(img.width, img.height, cam, *cone));

@@ -82,20 +82,33 @@ std::array<Face, 6> cubeFaces(int size, double marginDeg) {
             Face{-y, x, z, size, t}, Face{z, x, y, size, t},  Face{-z, -x, y, size, t}};
 }
 
-// Bilinear luminance of a linear photo at a continuous position (pixel centres at +0.5); empty
-// when the 2×2 footprint leaves the image.
-std::optional<double> lumaAt(const Image& img, const Vec2& p) {
+// The photo's linear luminance, reduced by an integer factor k (area average: reduced pixel i
+// covers photo pixels [k·i, k·(i + 1)), so a photo position p is p/k there). Non-finite values
+// become NaN, which lumaAt refuses.
+cv::Mat lumaImage(const Image& img, int k) {
+    cv::Mat l(img.height, img.width, CV_32F);
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const float* v = img.at(x, y);
+            const double y709 = img.channels >= 3 ? 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2] : double(v[0]);
+            l.at<float>(y, x) = std::isfinite(y709) ? float(std::max(0.0, y709)) : NAN;
+        }
+    if (k <= 1) return l;
+    cv::Mat r;
+    cv::resize(l, r, cv::Size(std::max(1, img.width / k), std::max(1, img.height / k)), 0, 0, cv::INTER_AREA);
+    return r;
+}
+
+// Bilinear value at a continuous position (pixel centres at +0.5); empty when the 2×2 footprint
+// leaves the image or holds a non-finite value.
+std::optional<double> lumaAt(const cv::Mat& l, const Vec2& p) {
     const double fx = p.x - 0.5, fy = p.y - 0.5;
     const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-    if (x0 < 0 || y0 < 0 || x0 + 1 >= img.width || y0 + 1 >= img.height) return std::nullopt;
+    if (!(x0 >= 0 && y0 >= 0 && x0 + 1 < l.cols && y0 + 1 < l.rows)) return std::nullopt;
     const double tx = fx - x0, ty = fy - y0;
-    const auto luma = [&](int x, int y) {
-        const float* v = img.at(x, y);
-        if (img.channels >= 3) return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
-        return double(v[0]);
-    };
-    const double v = (1 - ty) * ((1 - tx) * luma(x0, y0) + tx * luma(x0 + 1, y0)) + ty * ((1 - tx) * luma(x0, y0 + 1) + tx * luma(x0 + 1, y0 + 1));
-    return std::isfinite(v) ? std::optional<double>(std::max(0.0, v)) : std::nullopt;
+    const auto at = [&](int x, int y) { return double(l.at<float>(y, x)); };
+    const double v = (1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x0 + 1, y0)) + ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1));
+    return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
 }
 
 struct Features {
@@ -113,10 +126,13 @@ Result<Features> viewFeatures(const AlignView& view, const AlignOptions& o, int 
     const MirrorBallPhoto& ball = *view.ball;
     const double radius = ball.outline().meanRadius();
     if (!(radius > 2)) return Status::error("align: " + which + ": the ball is too small to match features on");
-    // Texels per radian at a face's centre, and the face size that gives.
-    const double texPerRad = o.scale * 0.5 * radius;
+    // Texels per radian at a face's centre, and the face size that gives (at most maxFaceSize).
     const double t = std::tan((45.0 + o.faceMarginDeg) * kDeg);
-    const int size = std::clamp(int(std::lround(2 * t * texPerRad)), 16, 4096);
+    const int size = std::clamp(int(std::lround(2 * t * o.scale * 0.5 * radius)), 16, std::max(16, o.maxFaceSize));
+    // Reduce the photo where faces are coarser than it (the ball's centre: R/2 photo pixels per radian).
+    const double texPerRad = size / (2 * t);
+    const int reduce = std::max(1, int(std::floor(0.5 * radius / texPerRad)));
+    const cv::Mat luma = lumaImage(img, reduce);
     const auto faces = cubeFaces(size, o.faceMarginDeg);
     const double cosMaxTheta = std::cos(o.maxThetaDeg * kDeg);
     const Vec3 front = ball.towardCamera();
@@ -133,7 +149,7 @@ Result<Features> viewFeatures(const AlignView& view, const AlignOptions& o, int 
                     const Vec3 d = faces[size_t(f)].dirAt(x, y);
                     const auto p = ball.dirToPixel(d);
                     if (!p) continue;
-                    const auto v = lumaAt(img, *p);
+                    const auto v = lumaAt(luma, *p / double(reduce));
                     if (!v) continue;
                     lumas[f].at<float>(y, x) = float(*v);
                     if (glm::dot(d, front) >= cosMaxTheta) masks[f].at<uchar>(y, x) = 255;

@@ -76,15 +76,19 @@ struct AlignOptions {
     /// Unwrapped-face resolution against the photo's best (texels per radian = scale · R/2,
     /// R the ball's pixel radius: the ball's centre carries R/2 photo pixels per radian).
     double scale = 1.5;
+    /// Largest face side (texels): a big ball is matched on a photo reduced by an integer
+    /// factor (area average) so that faces stay at most this size (SIFT doubles them again).
+    /// On the 90° pair scaled to 2048² (R = 780 px): 640 about 0.2° off in 9 s, 1024 in 23 s.
+    int maxFaceSize = 640;
     double maxThetaDeg = 125;     ///< keep directions within this angle of each view's front (anisotropy ≤ 1/cos²(θ/2) ≈ 5.7)
     double faceMarginDeg = 12;    ///< each cube face widened by this on every side
     double ratio = 0.8;           ///< Lowe's ratio test
     int maxFeaturesPerFace = 1500;
     RotationFitOptions fit;
     /// Then refine the rotation and both balls' outlines (centre and radius) together on the
-    /// inliers: the matched features pin down errors of the detected outlines (a 0.4 px error in
-    /// the radius turns directions 75° from a view's front by about 0.3°), which the rotation alone
-    /// would absorb as a compromise. Least squares with the outlines held near the detected ones.
+    /// inliers: the matched features pin down errors of the detected outlines (a radius error dR
+    /// turns a direction θ from the front by about 2·tan(θ/2)·dR/R: 0.18° at θ = 75° for 0.4 px
+    /// at R = 195 px), which the rotation alone would absorb as a compromise. Least squares with the outlines held near the detected ones.
     bool refineOutlines = true;
     /// Prior on each outline parameter's error (detection is off by 0.2–0.4 px on the renders;
     /// 0.3 gave smaller rotation errors there than 0.5 on the three bundled pairs).
