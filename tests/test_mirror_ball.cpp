@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -26,8 +27,17 @@ Vec3 randomDir(std::mt19937& rng) {
 }
 
 // A camera looking at a ball of distance k (radii) whose centre is `offAxisDeg` off the optical
-// axis, toward the upper right of the image.
-MirrorBallPhoto makeBall(double k, double offAxisDeg, int size = 1024, double hfovDeg = 40) {
+// axis, toward the upper right of the image; principal point at the image's centre. With
+// hfovDeg = 0 the field of view is the narrowest that keeps the whole ball in the frame with 10 %
+// to spare (the cone's widest ray at offAxis + β off axis, so dirToPixel maps every direction
+// outside the blind cone); a given hfovDeg may crop the ball (dirToPixel is then empty there).
+double fittingHfovDeg(double k, double offAxisDeg) {
+    const double reach = offAxisDeg * kDeg + std::asin(1.0 / k);  // < 90° for every case here
+    return 2.0 * std::atan(1.1 * std::tan(reach)) / kDeg;
+}
+
+MirrorBallPhoto makeBall(double k, double offAxisDeg, int size = 1024, double hfovDeg = 0) {
+    if (hfovDeg == 0) hfovDeg = fittingHfovDeg(k, offAxisDeg);
     PinholeCamera cam;
     cam.focalPx = 0.5 * size / std::tan(0.5 * hfovDeg * kDeg);
     cam.principalPoint = Vec2(0.5 * size, 0.5 * size);
@@ -35,6 +45,8 @@ MirrorBallPhoto makeBall(double k, double offAxisDeg, int size = 1024, double hf
     const Vec3 axis = safeNormalize(Vec3(std::sin(a) * 0.8, std::sin(a) * 0.6, -std::cos(a)));
     return MirrorBallPhoto::perspective(size, size, cam, BallCone{axis, std::asin(1.0 / k)});
 }
+
+bool insideImage(const Projection& p, const Vec2& q) { return q.x >= 0 && q.y >= 0 && q.x <= p.width() && q.y <= p.height(); }
 
 struct Case {
     double k, offAxisDeg;
@@ -97,6 +109,56 @@ TEST(MirrorBall, DirToPixelToDirRoundTripAndBlindCone) {
         const double expected = 0.5 * (1 - std::cos(beta));
         EXPECT_NEAR(double(blind) / 20000, expected, 4 * std::sqrt(expected / 20000) + 1e-4) << "k " << c.k;
         EXPECT_GT(seen, 1000);
+    }
+}
+
+TEST(MirrorBall, DirToPixelIsEmptyWhereTheMirrorPointIsOutOfFrame) {
+    // The Projection contract: dirToPixel is empty when the direction has no texel. A ball
+    // partly out of the photo (k = 2, 12° off axis, 40° field: the ball reaches 42° off axis)
+    // and an orthographic ball over the right border, each against the same ball in a frame
+    // S px larger on every side (same camera, principal point shifted by S), which holds it
+    // whole: the small frame's answer is the large one's less S where that lies in the small
+    // frame, empty elsewhere.
+    const double S = 4096;
+    const PinholeCamera cam{0.5 * 1024 / std::tan(20 * kDeg), Vec2(512, 384)};
+    const double a = 12 * kDeg;
+    const BallCone cone{safeNormalize(Vec3(std::sin(a) * 0.8, std::sin(a) * 0.6, -std::cos(a))), std::asin(1 / 2.0)};
+    const PinholeCamera bigCam{cam.focalPx, cam.principalPoint + Vec2(S)};
+    const MirrorBallPhoto perspective = MirrorBallPhoto::perspective(1024, 768, cam, cone);
+    const MirrorBallPhoto perspectiveWhole = MirrorBallPhoto::perspective(1024 + 2 * int(S), 768 + 2 * int(S), bigCam, cone);
+    const MirrorBallPhoto ortho = MirrorBallPhoto::orthographic(1024, 768, Vec2(1000, 400), 300);
+    const MirrorBallPhoto orthoWhole = MirrorBallPhoto::orthographic(1024 + 2 * int(S), 768 + 2 * int(S), Vec2(1000 + S, 400 + S), 300);
+    struct Pair {
+        const MirrorBallPhoto &part, &whole;
+        const char* what;
+    };
+    for (const Pair& pr : {Pair{perspective, perspectiveWhole, "perspective"}, Pair{ortho, orthoWhole, "orthographic"}}) {
+        std::mt19937 rng(7);
+        int inFrame = 0, outOfFrame = 0;
+        for (int i = 0; i < 20000; ++i) {
+            const Vec3 r = randomDir(rng);
+            const auto whole = pr.whole.dirToPixel(r);
+            const auto part = pr.part.dirToPixel(r);
+            if (!whole) {  // the blind cone
+                EXPECT_FALSE(part.has_value()) << pr.what;
+                continue;
+            }
+            ASSERT_TRUE(insideImage(pr.whole, *whole)) << pr.what << ": the large frame holds the whole ball";
+            const Vec2 expected = *whole - Vec2(S);
+            if (insideImage(pr.part, expected)) {
+                ASSERT_TRUE(part.has_value()) << pr.what << " at " << expected.x << "," << expected.y;
+                // The same arithmetic up to the shift by S: rounding of positions ~5000 px.
+                EXPECT_LT(glm::length(*part - expected), 1e-9) << pr.what;
+                ++inFrame;
+            } else {
+                EXPECT_FALSE(part.has_value()) << pr.what << ": " << part->x << "," << part->y << " is outside the image";
+                ++outOfFrame;
+            }
+        }
+        // Both sides well represented (measured counts are printed).
+        std::printf("%s: %d directions in frame, %d out of frame\n", pr.what, inFrame, outOfFrame);
+        EXPECT_GT(inFrame, 1000) << pr.what;
+        EXPECT_GT(outOfFrame, 1000) << pr.what;
     }
 }
 

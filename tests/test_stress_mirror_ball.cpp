@@ -1,8 +1,10 @@
 // Numerical stress of the mirror-ball photo projection near its limits (issue 6): β from
 // telephoto (0.01°) to close-up (60°), the ball on and off the optical axis, touching the image
 // border and partly out of frame; random directions, directions grazing the blind cone, pixels
-// on the silhouette ± 1e-12. Checks: no NaN/Inf, pixels inside the image, round trip bounded
-// away from the silhouette. One summary line per case.
+// on the silhouette ± 1e-12. Checks: no NaN/Inf; a position only inside the image, and exactly
+// for the directions whose mirror point the frame holds (against the same ball in a frame large
+// enough for all of it); every mapped direction maps back, the grazing ones included; round trip
+// bounded inside the disc and, with its own bound, on the silhouette. One summary line per case.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -36,11 +38,17 @@ TEST(StressMirrorBall, BetaFromTelephotoToCloseUpOnAndOffAxis) {
         cone.axis = glm::normalize(Vec3(std::sin(s.offAxisDeg * deg), 0, -std::cos(s.offAxisDeg * deg)));
         cone.betaRad = s.betaDeg * deg;
         const MirrorBallPhoto ball = MirrorBallPhoto::perspective(W, H, cam, cone);
+        // The same ball in a frame S px larger on every side (principal point shifted by S):
+        // it holds the whole ball for every setup here (the widest, β = 60°, reaches
+        // 900·tan 60° = 1559 px from the principal point).
+        const double S = 4096;
+        const PinholeCamera bigCam{cam.focalPx, cam.principalPoint + Vec2(S)};
+        const MirrorBallPhoto whole = MirrorBallPhoto::perspective(W + 2 * int(S), H + 2 * int(S), bigCam, cone);
         const BallOutline o = outlineFromCone(cone, cam);
-        long cases = 0, failures = 0, mapped = 0, rimNoWayBack = 0, outOfFrame = 0;
+        long cases = 0, failures = 0, mapped = 0, outOfFrame = 0, grazing = 0;
         const bool ballFits = o.center.x - o.semiMajor > 0 && o.center.x + o.semiMajor < W && o.center.y - o.semiMajor > 0 &&
                               o.center.y + o.semiMajor < H;
-        double worst = 0;
+        double worst = 0, worstGrazing = 0;
         auto fail = [&](const std::string& msg) {
             ++failures;
             if (failures <= 5) ADD_FAILURE() << s.what << ": " << msg;
@@ -54,45 +62,75 @@ TEST(StressMirrorBall, BetaFromTelephotoToCloseUpOnAndOffAxis) {
         const Vec3 toCamera = -cone.axis;
         const Vec3 e1 = glm::normalize(glm::cross(toCamera, Vec3(0, 1, 0)));
         const Vec3 e2 = glm::cross(toCamera, e1);
+        const size_t firstGrazing = dirs.size();
         for (double dTheta : {-1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3})
             for (int k = 0; k < 16; ++k) {
                 const double theta = M_PI - cone.betaRad + dTheta, phi = 2 * M_PI * k / 16;
                 dirs.push_back(std::cos(theta) * toCamera + std::sin(theta) * (std::cos(phi) * e1 + std::sin(phi) * e2));
             }
+        const size_t endGrazing = dirs.size();
         dirs.push_back(toCamera);
         dirs.push_back(-toCamera);
-        for (const Vec3& d : dirs) {
+        for (size_t i = 0; i < dirs.size(); ++i) {
+            const Vec3& d = dirs[i];
+            const bool isGrazing = i >= firstGrazing && i < endGrazing;
             ++cases;
             const auto px = ball.dirToPixel(d);
-            if (!px) continue;  // the blind cone, or outside the frame
-            if (!std::isfinite(px->x) || !std::isfinite(px->y)) {
+            const auto pw = whole.dirToPixel(d);
+            if (pw && !(std::isfinite(pw->x) && std::isfinite(pw->y))) {
                 fail("dirToPixel gave a non-finite position");
                 continue;
             }
-            if (px->x < 0 || px->y < 0 || px->x > W || px->y > H) {
-                // The Projection contract says "empty when the direction has no texel": a ball
-                // partly out of frame (β = 30°, 60° here: image radius f·tan β > H/2) breaks it.
-                // Counted and listed in docs/reliability.md; a failure when the ball fits.
-                if (ballFits) fail("dirToPixel gave a position outside the image");
-                else ++outOfFrame;
+            if (!pw) {  // the blind cone
+                if (px) fail("a blind-cone direction got a pixel in the smaller frame");
+                if (!ball.inBlindCone(d) && angleBetween(glm::normalize(d), toCamera) < M_PI - cone.betaRad - 1e-9)
+                    fail("a direction outside the blind cone has no position");
                 continue;
             }
+            const Vec2 expected = *pw - Vec2(S);
+            const bool held = expected.x >= 0 && expected.y >= 0 && expected.x <= W && expected.y <= H;
+            if (!held) {
+                // The Projection contract: empty when the direction has no texel (the mirror
+                // point is out of frame; only when the ball does not fit).
+                ++outOfFrame;
+                if (ballFits) fail("a ball that fits the frame has a mirror point outside it");
+                if (px) fail("dirToPixel gave a position outside the image");
+                continue;
+            }
+            if (!px) {
+                fail("a direction whose mirror point is in the frame has no position");
+                continue;
+            }
+            if (!(std::isfinite(px->x) && std::isfinite(px->y))) {
+                fail("dirToPixel gave a non-finite position");
+                continue;
+            }
+            // The same arithmetic up to the shift by S: rounding of positions ~5000 px.
+            if (!(glm::length(*px - expected) < 1e-9)) fail("the frame changed the position");
             ++mapped;
             const auto back = ball.pixelToDir(*px);
-            if (back && !finite3(*back)) {
+            if (!back) {
+                // Grazing directions land on the silhouette; pixelToDir takes 1e-9 of the
+                // radius past it as on it, so that rounding there is not "outside the ball".
+                fail(std::string(isGrazing ? "a grazing" : "a") + " mapped direction has no way back (normalised radius " +
+                     std::to_string(o.normalizedRadius(*px) - 1) + " past the outline)");
+                continue;
+            }
+            if (!finite3(*back)) {
                 fail("pixelToDir gave a non-finite direction");
                 continue;
             }
-            if (!back) {
-                // Directions grazing the blind cone map onto the silhouette, where pixelToDir
-                // may say "outside": counted (docs/reliability.md), a failure only well inside.
-                if (o.normalizedRadius(*px) < 0.999) fail("a mapped direction inside the disc has no way back");
-                else ++rimNoWayBack;
-                continue;
-            }
-            // Away from the silhouette (normalised radius < 0.999), where θ(ρ) is smooth.
-            if (o.normalizedRadius(*px) < 0.999) {
-                const double err = angleBetween(glm::normalize(d), *back);
+            const double err = angleBetween(glm::normalize(d), *back);
+            if (isGrazing) {
+                ++grazing;
+                worstGrazing = std::max(worstGrazing, err);
+                // On the silhouette dθ/dρ → ∞: a rounding δρ of the normalised radius (~1e-16·k
+                // for the ray's |C × d|) becomes up to 2·√(2δρ) rad, 2e-6 rad at the telephoto's
+                // k = 5730 (measured worst 1e-6 there, ≤ 2e-7 for k ≤ 115); 1e-5 rad is that
+                // bound for δρ = 1.25e-11, 20× the telephoto's rounding.
+                if (!(err < 1e-5)) fail("grazing round trip off by " + std::to_string(err) + " rad");
+            } else if (o.normalizedRadius(*px) < 0.999) {
+                // Away from the silhouette, where θ(ρ) is smooth.
                 worst = std::max(worst, err);
                 // The mirror-point root is solved to ~1e-12 in the bracket; the remaining error is
                 // the pixel → ray → reflection chain in double: 1e-7 rad allows ~100× its amplification.
@@ -110,9 +148,10 @@ TEST(StressMirrorBall, BetaFromTelephotoToCloseUpOnAndOffAxis) {
                 const Vec3 ext = ball.pixelToDirExtended(c);
                 if (!finite3(ext)) fail("extended direction not finite");
             }
-        std::printf("stress mirror ball %-22s β %6.2f°: %ld cases (%ld mapped), %ld failures, worst round trip %.3g rad, "
-                    "%ld grazing directions mapped onto the silhouette with no way back, %ld positions outside the frame%s\n",
-                    s.what, s.betaDeg, cases, mapped, failures, worst, rimNoWayBack, outOfFrame, ballFits ? "" : " (ball partly out of frame)");
+        std::printf("stress mirror ball %-22s β %6.2f°: %ld cases (%ld mapped), %ld failures, worst round trip %.3g rad; "
+                    "%ld grazing directions mapped and back, worst %.3g rad; %ld mirror points out of frame (empty)%s\n",
+                    s.what, s.betaDeg, cases, mapped, failures, worst, grazing, worstGrazing, outOfFrame,
+                    ballFits ? "" : " (ball partly out of frame)");
         EXPECT_EQ(failures, 0);
         allCases += cases;
         allFailures += failures;

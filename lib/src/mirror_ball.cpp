@@ -19,6 +19,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// How far past the silhouette (as a fraction of its radius) a position still counts as on the
+// ball: dirToPixel puts directions grazing the blind cone exactly on the silhouette, and its
+// rounding (~1e-15 of the radius) must not throw them out. 1e-9 of the radius is < 1e-5 px for
+// any photo (R < 10⁴ px). In squared terms: normalised radius² ≤ 1 + 2e-9.
+constexpr double kRimSlack2 = 2e-9;
+
 // Any unit vector orthogonal to unit n.
 Vec3 anyPerpendicular(const Vec3& n) {
     const Vec3 a = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
@@ -215,17 +221,19 @@ std::optional<Vec3> MirrorBallPhoto::normalAt(const Vec2& pixel) const {
         const double R = outline_.semiMajor;
         const double x = (pixel.x - outline_.center.x) / R, y = (outline_.center.y - pixel.y) / R;
         const double rho2 = x * x + y * y;
-        if (rho2 > 1.0) return std::nullopt;
-        return Vec3(x, y, std::sqrt(std::max(0.0, 1.0 - rho2)));
+        if (!(rho2 <= 1.0 + kRimSlack2)) return std::nullopt;
+        return safeNormalize(Vec3(x, y, std::sqrt(std::max(0.0, 1.0 - rho2))));
     }
     const Vec3 d = camera_.rayThrough(pixel);
     const double b = glm::dot(d, centre_);
     // b² − |C|² + 1 = 1 − |C × d|² for unit d, without the cancellation of two ~k² terms.
     const Vec3 cxd = glm::cross(centre_, d);
+    // |C × d| is the normalised radius of the ray in the cone (sin of its angle to the axis
+    // over sin β): 1 on the silhouette. Just past it (rounding) the ray is taken as tangent.
     const double disc = 1.0 - glm::dot(cxd, cxd);
-    if (disc < 0 || b <= 0) return std::nullopt;
+    if (!(disc >= -kRimSlack2) || !(b > 0)) return std::nullopt;
     // Nearer root of t² − 2bt + |C|² − 1 = 0, cancellation-free.
-    const double t = c2m1_ / (b + std::sqrt(disc));
+    const double t = c2m1_ / (b + std::sqrt(std::max(0.0, disc)));
     return safeNormalize(t * d - centre_);
 }
 
@@ -234,7 +242,7 @@ std::optional<Vec3> MirrorBallPhoto::pixelToDir(const Vec2& pixel) const {
         const double R = outline_.semiMajor;
         const double x = (pixel.x - outline_.center.x) / R, y = (outline_.center.y - pixel.y) / R;
         const double rho2 = x * x + y * y;
-        if (rho2 > 1.0) return std::nullopt;
+        if (!(rho2 <= 1.0 + kRimSlack2)) return std::nullopt;
         // The sphere map's inverse: r = (2x·w, 2y·w, 1 − 2ρ²), w = sqrt((1−ρ)(1+ρ)).
         const double rho = std::sqrt(rho2);
         const double w = std::sqrt(std::max(0.0, (1.0 - rho) * (1.0 + rho)));
@@ -258,7 +266,7 @@ std::optional<Vec2> MirrorBallPhoto::dirToPixel(const Vec3& dir) const {
             y = 2.0 * r.y / m;
         }
         const double R = outline_.semiMajor;
-        return Vec2(outline_.center.x + R * x, outline_.center.y - R * y);
+        return inImage(Vec2(outline_.center.x + R * x, outline_.center.y - R * y));
     }
     const double c = glm::dot(r, e1_);
     Vec3 perp = r - c * e1_;
@@ -278,7 +286,15 @@ std::optional<Vec2> MirrorBallPhoto::dirToPixel(const Vec3& dir) const {
         a = solveMirror(cone_.distance(), theta, 0.5 * kPi - beta, a0, 100);
     }
     const Vec3 n = std::cos(a) * e1_ + std::sin(a) * e2;
-    return camera_.project(centre_ + n);
+    if (const auto p = camera_.project(centre_ + n)) return inImage(*p);
+    return std::nullopt;
+}
+
+std::optional<Vec2> MirrorBallPhoto::inImage(const Vec2& p) const {
+    // The Projection contract: no position without a texel. A ball partly out of the frame
+    // sees these directions, but the photo does not hold them. Written so NaN fails.
+    if (p.x >= 0 && p.y >= 0 && p.x <= width() && p.y <= height()) return p;
+    return std::nullopt;
 }
 
 Vec3 MirrorBallPhoto::pixelToDirExtended(const Vec2& pixel) const {
@@ -298,7 +314,7 @@ bool MirrorBallPhoto::texelValid(int x, int y) const {
     // The ray v (not normalised) hits the ball when |C × v|² ≤ |v|² and it points toward C.
     const Vec3 v(x + 0.5 - camera_.principalPoint.x, camera_.principalPoint.y - (y + 0.5), -camera_.focalPx);
     const Vec3 c = glm::cross(centre_, v);
-    return glm::dot(c, c) <= glm::dot(v, v) && glm::dot(v, centre_) > 0;
+    return glm::dot(c, c) <= glm::dot(v, v) * (1.0 + kRimSlack2) && glm::dot(v, centre_) > 0;
 }
 
 double MirrorBallPhoto::solidAngleDensity(const Vec2& pixel) const {

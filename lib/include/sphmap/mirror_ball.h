@@ -88,7 +88,12 @@ public:
     /// model): the direction the ball's centre reflects. θ is measured from it.
     const Vec3& towardCamera() const { return e1_; }
 
+    /// Empty in the blind cone and when the mirror point's pixel lies outside the image
+    /// [0, W]×[0, H] (a ball partly out of frame). Directions grazing the blind cone land on
+    /// the silhouette, where pixelToDir still answers.
     std::optional<Vec2> dirToPixel(const Vec3& dir) const override;
+    /// Empty off the ball. Positions up to 1e-9 of the radius past the silhouette count as on
+    /// it (the tangent ray), so that dirToPixel's rounding there is undone, not refused.
     std::optional<Vec3> pixelToDir(const Vec2& pixel) const override;
     /// Outside the silhouette: the direction of the outline point nearest along the ray from
     /// the centre (a clamp to the rim), so that filters never read the background.
@@ -103,6 +108,7 @@ public:
 
 private:
     MirrorBallPhoto(int w, int h) : Projection(w, h) {}
+    std::optional<Vec2> inImage(const Vec2& p) const;
     BallModel model_ = BallModel::Orthographic;
     PinholeCamera camera_;
     BallCone cone_;
