@@ -56,15 +56,52 @@ void expectNoCrash(const test::CommandResult& r, const std::string& what) {
         EXPECT_EQ(r.output.find(bad), std::string::npos) << what << "\n" << r.output;
 }
 
-/// Runs sphmap and checks the exit code and that the output mentions `mustSay`.
-test::CommandResult expectExit(const std::string& args, int code, const std::string& mustSay) {
-    const auto r = test::sphmap(args);
+/// Checks a finished sphmap run: the exit code, that the output mentions `mustSay`, no crash.
+void checkExit(const test::CommandResult& r, const std::string& args, int code, const std::string& mustSay) {
     expectNoCrash(r, args);
     EXPECT_EQ(r.exitCode, code) << args << "\n" << r.output;
     if (!mustSay.empty()) EXPECT_NE(r.output.find(mustSay), std::string::npos) << "wanted '" << mustSay << "' for: " << args << "\n" << r.output;
     // An error says which command failed and why, on one line beginning "sphmap".
     if (code != 0) EXPECT_NE(r.output.find("error:"), std::string::npos) << args << "\n" << r.output;
+}
+
+/// Runs sphmap and checks the exit code and that the output mentions `mustSay`.
+test::CommandResult expectExit(const std::string& args, int code, const std::string& mustSay) {
+    const auto r = test::sphmap(args);
+    checkExit(r, args, code, mustSay);
     return r;
+}
+
+/// Runs shell command lines four at a time and returns their results in order. Each sphmap run
+/// is mostly the binary's start-up (~0.45 s of CPU loading OpenImageIO's 260 shared libraries,
+/// docs/reliability.md), so independent runs overlap instead of queueing. Only for runs that
+/// share no file they write.
+std::vector<test::CommandResult> runAll(const std::vector<std::string>& commandLines) {
+    std::vector<test::CommandResult> results(commandLines.size());
+    std::atomic<size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < 4; ++t)
+        pool.emplace_back([&] {
+            for (size_t i; (i = next++) < commandLines.size();) results[i] = test::run(commandLines[i]);
+        });
+    for (auto& t : pool) t.join();
+    return results;
+}
+
+/// One run of sphmap and what it must do.
+struct Expect {
+    std::string args;
+    int code;
+    std::string mustSay;
+};
+
+/// Runs independent cases (runAll) and checks each as expectExit does; the results in order.
+std::vector<test::CommandResult> expectAll(const std::vector<Expect>& cases) {
+    std::vector<std::string> lines;
+    for (const Expect& c : cases) lines.push_back(bin() + " " + c.args);
+    auto results = runAll(lines);
+    for (size_t i = 0; i < cases.size(); ++i) checkExit(results[i], cases[i].args, cases[i].code, cases[i].mustSay);
+    return results;
 }
 
 /// A smooth, positive latlong test map (w × h, c channels).
@@ -180,6 +217,7 @@ TEST(RobustFiles, MissingUnreadableDirectoryEmptyTextAndGarbage) {
              {dir + "/zeros.hdr", dir + "/zeros.hdr", 1},
              {dir + "/noext", "", 0},
          };
+    std::vector<Expect> runs;
     for (const Case& c : cases) {
         // Every command for the first two cases (they share loadInput), convert and info for all.
         const bool all = &c - &cases[0] < 2;
@@ -188,12 +226,14 @@ TEST(RobustFiles, MissingUnreadableDirectoryEmptyTextAndGarbage) {
             std::string args = std::string(cmd) + " " + c.path;
             if (std::string(cmd) == "convert") args += out;
             if (std::string(cmd) == "blur") args += " -o " + dir + "/out/b.exr --sigma 10 -q";
-            expectExit(args, c.code, c.mustSay);
+            runs.push_back({args, c.code, c.mustSay});
         }
         if (!all) continue;
-        expectExit("compare " + c.path + " " + dir + "/noext -q", c.code, c.mustSay);
-        expectExit("crop " + c.path + " -o " + dir + "/out/c.exr --circle 16,8,6 -q", c.code, c.mustSay);
+        runs.push_back({"compare " + c.path + " " + dir + "/noext -q", c.code, c.mustSay});
+        runs.push_back({"crop " + c.path + " -o " + dir + "/out/c.exr --circle 16,8,6 -q", c.code, c.mustSay});
     }
+    // Only the last case (noext) succeeds, and it alone writes out/o.exr: no shared output.
+    expectAll(runs);
     for (const auto& n : listDir(dir + "/out")) EXPECT_TRUE(n == "o.exr" || n == "b.exr" || n == "c.exr") << n;
     EXPECT_FALSE(hasTemporary(dir + "/out"));
 }
@@ -215,6 +255,7 @@ TEST(RobustFiles, TruncatedFilesOfEveryFormatFailCleanly) {
     const std::string dir = test::scratch("robust_truncated");
     const Image img = gradientMap(256, 128);
     fs::create_directories(dir + "/out");
+    std::vector<Expect> runs;
     for (const char* ext : {"exr", "hdr", "png", "jpg", "tif"}) {
         const std::string whole = dir + "/whole." + ext;
         write(whole, img);
@@ -224,10 +265,11 @@ TEST(RobustFiles, TruncatedFilesOfEveryFormatFailCleanly) {
             const size_t n = std::max<size_t>(8, size_t(double(bytes.size()) * keep));
             const std::string cut = dir + "/cut" + std::to_string(int(keep * 100)) + "." + ext;
             writeBytes(cut, bytes.substr(0, n));
-            const auto r = expectExit("convert " + cut + " -o " + dir + "/out/o.exr --to sphere -q", 1, cut);
-            EXPECT_NE(r.output.find("sphmap convert: error:"), std::string::npos) << r.output;
+            runs.push_back({"convert " + cut + " -o " + dir + "/out/o.exr --to sphere -q", 1, cut});
         }
     }
+    // All fail before writing: the shared output name is never written.
+    for (const auto& r : expectAll(runs)) EXPECT_NE(r.output.find("sphmap convert: error:"), std::string::npos) << r.output;
     EXPECT_TRUE(listDir(dir + "/out").empty()) << "a truncated input produced an output";
 }
 
@@ -235,22 +277,24 @@ TEST(RobustFiles, HugeHeaderIsRefusedBeforeAllocating) {
     const std::string dir = test::scratch("robust_huge");
     writeBytes(dir + "/huge.hdr", hdrHeader(100000, 100000));
     writeBytes(dir + "/huge.png", pngHeader(100000, 100000));
+    std::vector<Expect> runs;
     for (const char* f : {"huge.hdr", "huge.png"}) {
         const std::string p = dir + "/" + f;
         // 10¹⁰ pixels (120 GB as float RGB) against the default limit of 2²⁸: refused by the header.
-        expectExit("convert " + p + " -o " + dir + "/o.exr --to sphere", 1, "10000000000 pixels, more than the limit");
-        expectExit("info " + p, 1, "--max-pixels");
+        runs.push_back({"convert " + p + " -o " + dir + "/o.exr --to sphere", 1, "10000000000 pixels, more than the limit"});
+        runs.push_back({"info " + p, 1, "--max-pixels"});
     }
     for (const char* cmd : {"blur", "crop"}) {
         const std::string args = std::string(cmd) + " " + dir + "/huge.hdr -o " + dir + "/o.exr " +
                                  (std::string(cmd) == "blur" ? "--sigma 5" : "--circle 5,5,4");
-        expectExit(args, 1, "--max-pixels");
+        runs.push_back({args, 1, "--max-pixels"});
     }
     write(dir + "/small.exr", gradientMap(64, 32));
-    expectExit("info " + dir + "/small.exr --max-pixels 2047", 1, "2048 pixels, more than the limit of 2047");
-    expectExit("info " + dir + "/small.exr --max-pixels 2048", 0, "64 × 32");
-    expectExit("info " + dir + "/small.exr --max-pixels 0", 2, "--max-pixels");
-    expectExit("info " + dir + "/small.exr --max-pixels lots", 2, "--max-pixels");
+    runs.push_back({"info " + dir + "/small.exr --max-pixels 2047", 1, "2048 pixels, more than the limit of 2047"});
+    runs.push_back({"info " + dir + "/small.exr --max-pixels 2048", 0, "64 × 32"});
+    runs.push_back({"info " + dir + "/small.exr --max-pixels 0", 2, "--max-pixels"});
+    runs.push_back({"info " + dir + "/small.exr --max-pixels lots", 2, "--max-pixels"});
+    expectAll(runs);  // every o.exr run fails before writing
     EXPECT_FALSE(fs::exists(dir + "/o.exr"));
 }
 
@@ -262,38 +306,45 @@ TEST(RobustFiles, TinyAndOddSizes) {
     };
     const std::vector<const char*> layouts = {"sphere", "latlong", "angular", "cube", "cross-h", "cross-v"};
     int k = 0;
+    std::vector<Expect> runs;
+    std::vector<std::string> outputs;  // one per run (each its own file)
     for (const Case& c : std::vector<Case>{{1, 1, "sphere"}, {1, 1, "latlong"}, {1, 1, "angular"}, {1, 6, ""},
                                            {3, 1, "latlong"}, {1, 7, "latlong"}, {4, 3, ""}, {3, 4, ""},
                                            {17, 9, "latlong"}, {101, 101, "sphere"}}) {
-        const std::string in = dir + "/in_" + std::to_string(c.w) + "x" + std::to_string(c.h) + ".exr";
+        const std::string tag = std::to_string(c.w) + "x" + std::to_string(c.h) + (c.from.empty() ? "" : "_" + c.from);
+        const std::string in = dir + "/in_" + tag + ".exr";
         write(in, gradientMap(c.w, c.h));
         // Two output layouts per input, in turn, so that every layout meets tiny inputs.
         for (const char* to : {layouts[k++ % layouts.size()], layouts[k++ % layouts.size()]}) {
-            const std::string out = dir + "/o_" + std::to_string(c.w) + "x" + std::to_string(c.h) + "_" + to + ".exr";
-            const std::string args = "convert " + in + " -o " + out + " --to " + to + " --size 8 -q" +
-                                     (c.from.empty() ? "" : " --from " + c.from);
-            expectExit(args, 0, "");
-            expectFiniteImage(out, args);
+            const std::string out = dir + "/o_" + tag + "_" + to + ".exr";
+            runs.push_back({"convert " + in + " -o " + out + " --to " + to + " --size 8 -q" + (c.from.empty() ? "" : " --from " + c.from), 0, ""});
+            outputs.push_back(out);
         }
         if (c.w * c.h > 7 && c.w != 101) continue;  // blur: the tiniest and the odd square
-        const std::string blurred = dir + "/b_" + std::to_string(c.w) + "x" + std::to_string(c.h) + ".exr";
-        const std::string bargs = "blur " + in + " -o " + blurred + " --sigma 20 -q" + (c.from.empty() ? "" : " --from " + c.from);
-        expectExit(bargs, 0, "");
-        expectFiniteImage(blurred, bargs);
+        const std::string blurred = dir + "/b_" + tag + ".exr";
+        runs.push_back({"blur " + in + " -o " + blurred + " --sigma 20 -q" + (c.from.empty() ? "" : " --from " + c.from), 0, ""});
+        outputs.push_back(blurred);
     }
     // A size no layout has, without --from: a usage error that lists the layouts.
     write(dir + "/odd.exr", gradientMap(7, 3));
-    expectExit("convert " + dir + "/odd.exr -o " + dir + "/x.exr --to sphere", 2, "give --from (one of sphere, latlong");
+    runs.push_back({"convert " + dir + "/odd.exr -o " + dir + "/x.exr --to sphere", 2, "give --from (one of sphere, latlong"});
+    outputs.push_back("");
+    expectAll(runs);
+    for (size_t i = 0; i < runs.size(); ++i)
+        if (!outputs[i].empty()) expectFiniteImage(outputs[i], runs[i].args);
+    EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }
 
 TEST(RobustFiles, AspectThatDoesNotFitTheFromLayout) {
     const std::string dir = test::scratch("robust_aspect");
     write(dir + "/ll.exr", gradientMap(64, 32));
-    expectExit("convert " + dir + "/ll.exr -o " + dir + "/x.exr --to latlong --from sphere", 2, "a sphere map needs a square image (N×N), got 64×32");
-    expectExit("convert " + dir + "/ll.exr -o " + dir + "/x.exr --to latlong --from cube", 2, "1:6");
-    expectExit("convert " + dir + "/ll.exr -o " + dir + "/x.exr --to latlong --from cross-h", 2, "4:3");
-    expectExit("blur " + dir + "/ll.exr -o " + dir + "/x.exr --sigma 4 --from angular", 2, "square");
-    expectExit("compare " + dir + "/ll.exr " + dir + "/ll.exr --from-a sphere", 2, "square");
+    expectAll({
+        {"convert " + dir + "/ll.exr -o " + dir + "/x.exr --to latlong --from sphere", 2, "a sphere map needs a square image (N×N), got 64×32"},
+        {"convert " + dir + "/ll.exr -o " + dir + "/x.exr --to latlong --from cube", 2, "1:6"},
+        {"convert " + dir + "/ll.exr -o " + dir + "/x.exr --to latlong --from cross-h", 2, "4:3"},
+        {"blur " + dir + "/ll.exr -o " + dir + "/x.exr --sigma 4 --from angular", 2, "square"},
+        {"compare " + dir + "/ll.exr " + dir + "/ll.exr --from-a sphere", 2, "square"},
+    });
     EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }
 
@@ -306,23 +357,28 @@ TEST(RobustFiles, GrayRgbaSixteenBitHalfTiledAndMultipart) {
         for (int x = 0; x < 64; ++x) flat.at(x, y)[3] = 1.0f;
     write(dir + "/flat_rgba.exr", flat);
     const std::string src = dir + "/flat_rgba.exr";
-    oiiotool(src + " --ch R -o " + dir + "/gray.exr");
-    oiiotool(src + " --ch R,A -o " + dir + "/gray_alpha.exr");
-    oiiotool(src + " -d uint16 -o " + dir + "/rgba16.png");
-    oiiotool(src + " --ch R -d uint16 -o " + dir + "/gray16.png");
-    oiiotool(src + " --ch R,G,B -d uint16 -o " + dir + "/rgb16.tif");
-    oiiotool(src + " --ch R,G,B -d uint8 -o " + dir + "/rgb8.tif");
-    oiiotool(src + " --ch R,G,B -d half -o " + dir + "/half.exr");
-    oiiotool(src + " --ch R,G,B -d half --tile 16 16 -o " + dir + "/tiled.exr");
-    oiiotool(src + " --ch R,G,B -d float --tile 16 16 --compression piz -o " + dir + "/tiled_piz.exr");
-    oiiotool(src + " --ch R,G,B " + src + " --ch R,G,B --siappend -o " + dir + "/multipart.exr");
-    oiiotool(src + " --ch R -d uint8 -o " + dir + "/gray.jpg");
-    oiiotool(src + " --ch R,G,B -o " + dir + "/flat.hdr");
-    for (const char* f : {"flat_rgba.exr", "gray.exr", "gray_alpha.exr", "rgba16.png", "gray16.png", "rgb16.tif", "rgb8.tif",
-                          "half.exr", "tiled.exr", "tiled_piz.exr", "multipart.exr", "gray.jpg", "flat.hdr"}) {
-        const std::string in = dir + "/" + f;
+    // Every file in one oiiotool run (each run costs ~0.5 s of start-up): each output takes the
+    // source afresh and its own type and tiling (-o:datatype=..:tile=..); the persistent
+    // --compression piz comes last, so only tiled_piz.exr has it.
+    const std::string d = " -o:datatype=";
+    oiiotool(src + " --ch R -o " + dir + "/gray.exr " + src + " --ch R,A -o " + dir + "/gray_alpha.exr " + src + d + "uint16 " +
+             dir + "/rgba16.png " + src + " --ch R" + d + "uint16 " + dir + "/gray16.png " + src + " --ch R,G,B" + d +
+             "uint16 " + dir + "/rgb16.tif " + src + " --ch R,G,B" + d + "uint8 " + dir + "/rgb8.tif " + src + " --ch R,G,B" +
+             d + "half " + dir + "/half.exr " + src + " --ch R,G,B" + d + "half:tile=16x16 " + dir + "/tiled.exr " + src +
+             " --ch R,G,B " + src + " --ch R,G,B --siappend -o " + dir + "/multipart.exr " + src + " --ch R" + d + "uint8 " +
+             dir + "/gray.jpg " + src + " --ch R,G,B -o " + dir + "/flat.hdr " + src + " --ch R,G,B --compression piz" + d +
+             "float:tile=16x16 " + dir + "/tiled_piz.exr");
+    const std::vector<const char*> files = {"flat_rgba.exr", "gray.exr", "gray_alpha.exr", "rgba16.png", "gray16.png",
+                                            "rgb16.tif", "rgb8.tif", "half.exr", "tiled.exr", "tiled_piz.exr",
+                                            "multipart.exr", "gray.jpg", "flat.hdr"};
+    std::vector<Expect> runs;
+    for (const char* f : files)
+        runs.push_back({"convert " + dir + "/" + f + " -o " + dir + "/out_" + f + ".exr --to sphere --size 32 -q", 0, ""});
+    runs.push_back({"info " + dir + "/multipart.exr", 0, "2 subimages (the first is read)"});
+    runs.push_back({"info " + dir + "/tiled.exr", 0, "tiled"});
+    expectAll(runs);
+    for (const char* f : files) {
         const std::string out = dir + "/out_" + std::string(f) + ".exr";
-        expectExit("convert " + in + " -o " + out + " --to sphere --size 32 -q", 0, "");
         auto r = readImage(out);
         ASSERT_TRUE(r.ok()) << f << ": " << r.message();
         const Image& o = r->image;
@@ -344,8 +400,6 @@ TEST(RobustFiles, GrayRgbaSixteenBitHalfTiledAndMultipart) {
         EXPECT_GT(lo, 0.2f) << f;
         EXPECT_LT(hi, 0.51f) << f;
     }
-    expectExit("info " + dir + "/multipart.exr", 0, "2 subimages (the first is read)");
-    expectExit("info " + dir + "/tiled.exr", 0, "tiled");
 }
 
 // ---------------------------------------------------------------- pixels
@@ -372,42 +426,50 @@ TEST(RobustPixels, PolicyErrorZeroFill) {
     const BadMap m = extremeMap();
     const std::string in = dir + "/bad.exr";
     write(in, m.image);
+    std::vector<Expect> runs;
     // error: fails, naming the first bad pixel (row order: the NaN at (5, 3)) and the file.
     for (const char* cmd : {"convert", "blur"}) {
         const std::string extra = std::string(cmd) == "convert" ? " --to sphere" : " --sigma 5";
-        expectExit(std::string(cmd) + " " + in + " -o " + dir + "/e.exr --bad-pixels error" + extra, 1,
-                   "1 NaN and 2 Inf values, the first at pixel (5, 3); --bad-pixels zero or fill would repair them (" + in + ")");
+        runs.push_back({std::string(cmd) + " " + in + " -o " + dir + "/e_" + cmd + ".exr --bad-pixels error" + extra, 1,
+                        "1 NaN and 2 Inf values, the first at pixel (5, 3); --bad-pixels zero or fill would repair them (" + in + ")"});
     }
-    EXPECT_FALSE(fs::exists(dir + "/e.exr"));
     // zero and fill: succeed with a count, every output texel finite, in every layout and in blur.
+    std::vector<std::string> converted, blurred;  // converted[i] is runs[2 + i]
     for (const char* policy : {"zero", "fill"}) {
         // Each filter once, each layout once, per policy.
         for (const auto& [to, filter] : std::vector<std::pair<const char*, const char*>>{
                  {"sphere", "nearest"}, {"latlong", "bilinear"}, {"angular", "bicubic"}, {"cube", "area"}}) {
-            {
-                const std::string out = dir + "/" + policy + "_" + to + "_" + filter + ".exr";
-                const auto r = expectExit("convert " + in + " -o " + out + " --to " + to + " --filter " + filter +
-                                              " --bad-pixels " + policy,
-                                          0, "1 NaN and 2 Inf values, the first at pixel (5, 3): 3 values");
-                EXPECT_NE(r.output.find(std::string(policy) == "zero" ? "set to 0" : "filled from finite neighbours"), std::string::npos)
-                    << r.output;
-                EXPECT_NE(r.output.find("negative values in the input"), std::string::npos) << r.output;
-                expectFiniteImage(out, out);
-            }
+            const std::string out = dir + "/" + policy + "_" + to + "_" + filter + ".exr";
+            runs.push_back({"convert " + in + " -o " + out + " --to " + to + " --filter " + filter + " --bad-pixels " + policy, 0,
+                            "1 NaN and 2 Inf values, the first at pixel (5, 3): 3 values"});
+            converted.push_back(out);
         }
-        const std::string blurred = dir + "/" + policy + "_blur.exr";
-        expectExit("blur " + in + " -o " + blurred + " --sigma 10 -q --bad-pixels " + policy, 0, "");
-        expectFiniteImage(blurred, blurred);
+    }
+    for (const char* policy : {"zero", "fill"}) {
+        const std::string b = dir + "/" + policy + "_blur.exr";
+        runs.push_back({"blur " + in + " -o " + b + " --sigma 10 -q --bad-pixels " + policy, 0, ""});
+        blurred.push_back(b);
         if (std::string(policy) == "fill") {
             const std::string gg = dir + "/" + policy + "_ggx.exr";
-            expectExit("blur " + in + " -o " + gg + " --ggx 0.5 -q --bad-pixels " + policy, 0, "");
-            expectFiniteImage(gg, gg);
+            runs.push_back({"blur " + in + " -o " + gg + " --ggx 0.5 -q --bad-pixels " + policy, 0, ""});
+            blurred.push_back(gg);
         }
     }
     // The default is fill.
-    expectExit("convert " + in + " -o " + dir + "/default.exr --to sphere", 0, "filled from finite neighbours");
+    runs.push_back({"convert " + in + " -o " + dir + "/default.exr --to sphere", 0, "filled from finite neighbours"});
     // info reports, never repairs.
-    expectExit("info " + in, 0, "1 NaN, 2 Inf, 2 negative (first NaN/Inf at pixel 5, 3)");
+    runs.push_back({"info " + in, 0, "1 NaN, 2 Inf, 2 negative (first NaN/Inf at pixel 5, 3)"});
+    const auto results = expectAll(runs);
+    EXPECT_FALSE(fs::exists(dir + "/e_convert.exr"));
+    EXPECT_FALSE(fs::exists(dir + "/e_blur.exr"));
+    for (size_t i = 0; i < converted.size(); ++i) {
+        const auto& r = results[2 + i];
+        const bool zero = i < converted.size() / 2;
+        EXPECT_NE(r.output.find(zero ? "set to 0" : "filled from finite neighbours"), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("negative values in the input"), std::string::npos) << r.output;
+        expectFiniteImage(converted[i], converted[i]);
+    }
+    for (const auto& b : blurred) expectFiniteImage(b, b);
     // compare measures maps with bad pixels after repairing them, with a warning.
     const auto c = test::sphmap("compare " + in + " " + dir + "/default.exr --from-b sphere");
     expectNoCrash(c, "compare");
@@ -456,21 +518,25 @@ TEST(RobustPixels, ExtremeMagnitudesStayFinite) {
     write(dir + "/spike.exr", spike);
     write(dir + "/sub.exr", sub);
     write(dir + "/checker.exr", checker);
+    std::vector<Expect> runs;
+    std::vector<std::string> outputs;  // outputs[i] is written by runs[i]
     for (const char* f : {"spike", "sub", "checker"}) {
         const std::string in = dir + "/" + f + ".exr";
         for (const char* filter : {"bicubic", "area"}) {
-            const std::string out = dir + "/" + f + "_" + filter + ".exr";
-            expectExit("convert " + in + " -o " + out + " --to sphere --size 96 --filter " + filter + " -q", 0, "");
-            expectFiniteImage(out, out);
+            outputs.push_back(dir + "/" + f + "_" + filter + ".exr");
+            runs.push_back({"convert " + in + " -o " + outputs.back() + " --to sphere --size 96 --filter " + filter + " -q", 0, ""});
         }
-        const std::string blurred = dir + "/" + f + "_blur.exr";
-        expectExit("blur " + in + " -o " + blurred + " --sigma 6 -q", 0, "");
-        expectFiniteImage(blurred, blurred);
+        outputs.push_back(dir + "/" + f + "_blur.exr");
+        runs.push_back({"blur " + in + " -o " + outputs.back() + " --sigma 6 -q", 0, ""});
         // Half output: 1e30 and 1e6 exceed 65504, which is reported as clamped, never written as Inf.
-        const std::string half = dir + "/" + f + "_half.exr";
-        const auto r = expectExit("convert " + in + " -o " + half + " --to latlong --filter nearest --half", 0, "");
-        if (std::string(f) != "sub") EXPECT_NE(r.output.find("clamped to ±65504"), std::string::npos) << r.output;
-        expectFiniteImage(half, half);
+        outputs.push_back(dir + "/" + f + "_half.exr");
+        runs.push_back({"convert " + in + " -o " + outputs.back() + " --to latlong --filter nearest --half", 0, ""});
+    }
+    const auto results = expectAll(runs);
+    for (size_t i = 0; i < runs.size(); ++i) {
+        expectFiniteImage(outputs[i], outputs[i]);
+        const bool half = outputs[i].ends_with("_half.exr"), sub = outputs[i].ends_with("/sub_half.exr");
+        if (half && !sub) EXPECT_NE(results[i].output.find("clamped to ±65504"), std::string::npos) << results[i].output;
     }
 }
 
@@ -554,15 +620,10 @@ TEST(RobustOptions, EveryOutOfRangeValueIsAUsageErrorNamingTheOption) {
         {"nosuchcommand", "unknown command 'nosuchcommand' (allowed:"},
         {"convert " + in + o + " --to sphere --no-such-option", "--no-such-option"},
     };
-    // The runs are independent: four at a time (most of each is the binary's start-up).
-    std::vector<test::CommandResult> results(cases.size());
-    std::atomic<size_t> next{0};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < 4; ++t)
-        pool.emplace_back([&] {
-            for (size_t i; (i = next++) < cases.size();) results[i] = test::sphmap(cases[i].args);
-        });
-    for (auto& t : pool) t.join();
+    // The runs are independent (runAll: four at a time).
+    std::vector<std::string> lines;
+    for (const Case& c : cases) lines.push_back(bin() + " " + c.args);
+    const auto results = runAll(lines);
     for (size_t i = 0; i < cases.size(); ++i) {
         const auto& r = results[i];
         const Case& c = cases[i];
@@ -610,21 +671,27 @@ TEST(RobustOutputs, UnwritableFolderAsAnOrdinaryUser) {
     fs::permissions(dir + "/ro", fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
                                      fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
     const std::string prefix = geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
-    for (const char* out : {"/ro/o.exr", "/ro/o.png", "/ro/o.hdr"}) {
-        const auto r = test::run(prefix + dir + "/bin/sphmap convert " + in + " -o " + dir + out + " --to sphere -q");
-        expectNoCrash(r, out);
+    const std::vector<const char*> roOutputs = {"/ro/o.exr", "/ro/o.png", "/ro/o.hdr"};
+    std::vector<std::string> lines;
+    for (const char* out : roOutputs) lines.push_back(prefix + dir + "/bin/sphmap convert " + in + " -o " + dir + out + " --to sphere -q");
+    const auto asNobody = runAll(lines);
+    for (size_t i = 0; i < roOutputs.size(); ++i) {
+        const auto& r = asNobody[i];
+        expectNoCrash(r, roOutputs[i]);
         EXPECT_EQ(r.exitCode, 1) << r.output;
-        EXPECT_NE(r.output.find(dir + out), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find(dir + roOutputs[i]), std::string::npos) << r.output;
     }
     EXPECT_TRUE(listDir(dir + "/ro").empty());
-    // /proc refuses new files even to root.
-    expectExit("convert " + in + " -o /proc/sphmap_o.exr --to sphere -q", 1, "/proc/sphmap_o.exr");
-    // Folder missing, output a directory, unknown format.
-    expectExit("convert " + in + " -o " + dir + "/nofolder/o.exr --to sphere -q", 1, dir + "/nofolder");
     fs::create_directories(dir + "/isdir.exr");
-    expectExit("convert " + in + " -o " + dir + "/isdir.exr --to sphere -q", 1, "is a directory");
-    expectExit("convert " + in + " -o " + dir + "/o.xyz --to sphere -q", 1, "unknown output format '.xyz'");
-    expectExit("convert " + in + " -o '' --to sphere -q", 1, "");
+    expectAll({
+        // /proc refuses new files even to root.
+        {"convert " + in + " -o /proc/sphmap_o.exr --to sphere -q", 1, "/proc/sphmap_o.exr"},
+        // Folder missing, output a directory, unknown format.
+        {"convert " + in + " -o " + dir + "/nofolder/o.exr --to sphere -q", 1, dir + "/nofolder"},
+        {"convert " + in + " -o " + dir + "/isdir.exr --to sphere -q", 1, "is a directory"},
+        {"convert " + in + " -o " + dir + "/o.xyz --to sphere -q", 1, "unknown output format '.xyz'"},
+        {"convert " + in + " -o '' --to sphere -q", 1, ""},
+    });
     fs::remove_all(dir);
 }
 
@@ -634,17 +701,20 @@ TEST(RobustOutputs, DiskFullFailsWithoutAPartialFile) {
     write(in, gradientMap(256, 128));
     // Names with a format's extension that lead to /dev/full: every write fails with ENOSPC
     // part-way, after the header; each writer must notice and say so.
+    std::vector<Expect> runs;
     for (const char* ext : {"exr", "hdr", "png", "tif", "jpg"}) {
         const std::string full = dir + "/full." + ext;
         fs::create_symlink("/dev/full", full);
-        expectExit("convert " + in + " -o " + full + " --to sphere -q", 1, full);
+        runs.push_back({"convert " + in + " -o " + full + " --to sphere -q", 1, full});
     }
-    expectExit("blur " + in + " -o " + dir + "/full.exr --sigma 5 -q", 1, dir + "/full.exr");
-    expectExit("convert " + in + " -o /dev/full --to sphere -q", 1, "unknown output format");
-    EXPECT_TRUE(fs::is_character_file("/dev/full"));
+    fs::create_symlink("/dev/full", dir + "/fullblur.exr");
+    runs.push_back({"blur " + in + " -o " + dir + "/fullblur.exr --sigma 5 -q", 1, dir + "/fullblur.exr"});
+    runs.push_back({"convert " + in + " -o /dev/full --to sphere -q", 1, "unknown output format"});
     // A device that accepts everything works, and is written through, not renamed over.
     fs::create_symlink("/dev/null", dir + "/null.exr");
-    expectExit("convert " + in + " -o " + dir + "/null.exr --to sphere -q", 0, "");
+    runs.push_back({"convert " + in + " -o " + dir + "/null.exr --to sphere -q", 0, ""});
+    expectAll(runs);
+    EXPECT_TRUE(fs::is_character_file("/dev/full"));
     EXPECT_TRUE(fs::is_character_file("/dev/null"));
     EXPECT_FALSE(hasTemporary(dir));
 }
@@ -657,14 +727,16 @@ TEST(RobustOutputs, NeverOverwritesAnInputByAnyName) {
     fs::create_hard_link(in, dir + "/hard.exr");
     fs::create_directories(dir + "/sub");
     const std::string before = readBytes(in);
+    std::vector<Expect> runs;  // every one refused before writing anything
     for (const std::string& o : {in, dir + "/./in.exr", dir + "/sub/../in.exr", dir + "/link.exr", dir + "/hard.exr"}) {
-        expectExit("convert " + in + " -o " + o + " --to latlong", 2, "overwrite the input");
-        if (o == dir + "/link.exr") expectExit("blur " + in + " -o " + o + " --sigma 5", 2, "overwrite the input");
-        if (o == in) expectExit("crop " + dir + "/hard.exr -o " + o + " --circle 32,16,15", 2, "overwrite the input");
+        runs.push_back({"convert " + in + " -o " + o + " --to latlong", 2, "overwrite the input"});
+        if (o == dir + "/link.exr") runs.push_back({"blur " + in + " -o " + o + " --sigma 5", 2, "overwrite the input"});
+        if (o == in) runs.push_back({"crop " + dir + "/hard.exr -o " + o + " --circle 32,16,15", 2, "overwrite the input"});
     }
     // A face file of a faces output that is the input.
     fs::copy_file(in, dir + "/sky_pz.exr");
-    expectExit("convert " + dir + "/sky_pz.exr -o " + dir + "/sky.exr --to faces", 2, "overwrite the input");
+    runs.push_back({"convert " + dir + "/sky_pz.exr -o " + dir + "/sky.exr --to faces", 2, "overwrite the input"});
+    expectAll(runs);
     EXPECT_EQ(readBytes(in), before);
     EXPECT_FALSE(hasTemporary(dir));
 }
@@ -757,17 +829,19 @@ TEST(RobustOutputs, SigintLeavesNoTemporaryFiles) {
 // ---------------------------------------------------------------- exit codes
 
 TEST(RobustExitCodes, DocumentedInHelp) {
-    auto r = test::sphmap("--help");
-    EXPECT_EQ(r.exitCode, 0);
-    EXPECT_NE(r.output.find("Exit codes: 0 success, 1 runtime failure"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("2 usage error"), std::string::npos) << r.output;
-    for (const char* cmd : {"convert", "blur", "crop", "merge", "compare", "info"}) {
-        r = test::sphmap(std::string(cmd) + " --help");
-        EXPECT_EQ(r.exitCode, 0) << cmd;
-        EXPECT_NE(r.output.find("Exit codes"), std::string::npos) << cmd << "\n" << r.output;
+    const std::vector<std::string> cmds = {"convert", "blur", "crop", "merge", "compare", "info"};
+    std::vector<std::string> lines = {bin() + " --help", bin() + " ", bin() + " --version"};
+    for (const auto& cmd : cmds) lines.push_back(bin() + " " + cmd + " --help");
+    const auto r = runAll(lines);
+    EXPECT_EQ(r[0].exitCode, 0);
+    EXPECT_NE(r[0].output.find("Exit codes: 0 success, 1 runtime failure"), std::string::npos) << r[0].output;
+    EXPECT_NE(r[0].output.find("2 usage error"), std::string::npos) << r[0].output;
+    EXPECT_EQ(r[1].exitCode, 2);
+    EXPECT_EQ(r[2].exitCode, 0);
+    for (size_t i = 0; i < cmds.size(); ++i) {
+        EXPECT_EQ(r[3 + i].exitCode, 0) << cmds[i];
+        EXPECT_NE(r[3 + i].output.find("Exit codes"), std::string::npos) << cmds[i] << "\n" << r[3 + i].output;
     }
-    EXPECT_EQ(test::sphmap("").exitCode, 2);
-    EXPECT_EQ(test::sphmap("--version").exitCode, 0);
 }
 
 } // namespace
