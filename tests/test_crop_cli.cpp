@@ -23,8 +23,11 @@ namespace {
 const std::string kBin = SPHMAP_BIN;
 const std::string kRender = std::string(SPHMAP_SHARED_DATA) + "/renders/venice_persp_povray.exr";
 
+// One folder per test case: ctest runs the cases of this program in parallel processes, and a
+// shared stdout.txt (or output name) let one case truncate another's.
 std::string tmp(const std::string& name) {
-    const std::string dir = std::string(SPHMAP_TEST_TMP) + "/crop_cli";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string dir = std::string(SPHMAP_TEST_TMP) + "/crop_cli/" + (info ? info->name() : "shared");
     std::filesystem::create_directories(dir);
     return dir + "/" + name;
 }
