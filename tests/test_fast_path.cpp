@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -197,6 +198,76 @@ TEST(FastPath, ResampleAgreesWithTheExactPath) {
                 }
             }
     }
+}
+
+// The area filter's batch path (footprint counts from shared corner directions and the quarter-
+// texel lattice, sub-samples mapped in runs, a float bicubic for interior 4×4 neighbourhoods, off-
+// map texels skipped) against the exact one, for every layout pair with and without rotation, into
+// a small destination (37: no off-map skip) and one of 73 (the skip applies), with an alpha channel
+// added (coverage) and, for one source, a single channel. Sizes 37 and 73 (primes, source 40):
+// no sub-sample or centre lands within rounding (1e-12 px) of a source texel's edge or centre,
+// where the two paths may legitimately differ (the source texel whose resolution sets the counts,
+// the window of bicubic's undershoot clamp; 36 → 40 puts many there and gave differences up to
+// 0.06 on this random map). Bound: float bicubic sums (≈ 6e-8 relative per tap, values < 1,
+// |weights| summing to ≤ 1.6) and float output: 1e-5 leaves room above the measured worst
+// (printed).
+TEST(FastPath, AreaAgreesWithTheExactPath) {
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<float> u(0, 1);
+    double worstAll = 0, worstTieFraction = 0;
+    for (Layout from : kFastLayouts) {
+        auto src = makeN(from, 40);
+        for (int channels : {3, 1}) {
+            if (channels == 1 && from != Layout::Sphere) continue;
+            Image img(src->width(), src->height(), channels);
+            for (float& v : img.pixels) v = u(rng);
+            for (Layout to : kFastLayouts)
+                for (int n : {37, 73})
+                    for (bool rotate : {false, true}) {
+                        auto dst = makeN(to, n);
+                        ResampleOptions o;
+                        o.filter = Filter::Area;
+                        o.addAlpha = true;
+                        if (rotate) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
+                        ResampleStats sf, se;
+                        auto fast = resample(img, *src, *dst, o, &sf);
+                        o.exact = true;
+                        auto exact = resample(img, *src, *dst, o, &se);
+                        ASSERT_TRUE(fast.ok() && exact.ok());
+                        ASSERT_EQ(fast->channels, exact->channels);
+                        double worst = 0;
+                        size_t differing = 0;  // texels with any channel off by more than the bound
+                        const int onc = fast->channels;
+                        for (size_t t = 0; t < fast->pixels.size() / onc; ++t) {
+                            double d = 0;
+                            for (int c = 0; c < onc; ++c)
+                                d = std::max(d, std::abs(double(fast->pixels[t * onc + c]) - exact->pixels[t * onc + c]));
+                            worst = std::max(worst, d);
+                            differing += d >= 1e-5;
+                        }
+                        const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
+                                                 std::to_string(n) + (rotate ? " rotated" : "") + " " +
+                                                 std::to_string(channels) + " channel(s)";
+                        EXPECT_EQ(sf.emptyTexels, se.emptyTexels) << what;
+                        // A cube source without rotation: destination sub-samples land exactly on
+                        // the cube's face boundaries (a latlong's sub-samples at ¼ texel meet the
+                        // 45° meridians at every size), where the face chosen follows the last
+                        // bit of the direction (batch sin/cos against libm) and the seam-aware
+                        // bicubic of either face is right but not the same value: at most 1 % of
+                        // the texels may differ there (measured worst printed); elsewhere 1e-5.
+                        const bool cubeTies = !rotate && from != Layout::Sphere && from != Layout::LatLong && from != Layout::Angular;
+                        if (cubeTies) {
+                            EXPECT_LE(differing, fast->pixels.size() / onc / 100) << what;
+                            worstTieFraction = std::max(worstTieFraction, double(differing) / (fast->pixels.size() / onc));
+                        } else {
+                            EXPECT_LT(worst, 1e-5) << what;
+                            worstAll = std::max(worstAll, worst);
+                        }
+                    }
+        }
+    }
+    std::printf("area fast vs exact: worst |difference| %.3g; cube sources unrotated: at most %.2f %% of texels differ\n",
+                worstAll, 100 * worstTieFraction);
 }
 
 // The reused-destination form writes every texel (the fast path skips the initial fill).

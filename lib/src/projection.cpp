@@ -244,6 +244,11 @@ Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid) {
     return Vec2(ex * grid, ey * grid);
 }
 
+double Projection::texelLongerSide(int x, int y) const {
+    const Vec2 e = texelAngularExtent(*this, x, y, 1);
+    return std::max(e.x, e.y);
+}
+
 Vec3 safeNormalizeScaled(const Vec3& v) {
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return Vec3(0, 0, 1);
     const double s = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});

@@ -8,6 +8,8 @@
 #include <immintrin.h>
 #include <cstdlib>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "sphmap/parallel.h"
@@ -257,6 +259,349 @@ void fastPointTileAnyNc(Image& dst, const Image& src, const Projection& srcProj,
     }
 }
 
+
+// ---- The area filter. Both paths share the footprint's sample counts (areaCounts) and the
+// integration over the footprint (areaIntegrate); the batch path (fastAreaTile) computes the
+// counts of ordinary texels from corner directions shared by neighbours and integrates runs of
+// texels with equal counts in one batch of positions.
+struct AreaContext {
+    const Image& src;
+    const Projection& srcProj;
+    const Projection& dstProj;
+    const Mat3& R;
+    bool identity;
+    int maxSub;
+    bool addAlpha;
+    std::optional<Vec2> lookup(const Vec3& d) const {
+        // A position outside the source image has no data (a mirror ball partly out of the
+        // photo): never read the clamped border instead.
+        const auto p = srcProj.dirToPixel(identity ? d : R * d);
+        if (!p || !(p->x >= 0 && p->y >= 0 && p->x <= src.width && p->y <= src.height)) return std::nullopt;
+        return p;
+    }
+};
+
+// Sub-samples per destination axis from the destination texel's angular extent e and the source
+// texel's longer side: the footprint's extent along that axis in source texels.
+inline void countsFromExtents(const Vec2& e, double srcTexel, int maxSub, int& nx, int& ny) {
+    nx = srcTexel > 0 ? std::clamp(int(std::ceil(e.x / srcTexel - 1e-6)), 1, maxSub) : maxSub;
+    ny = srcTexel > 0 ? std::clamp(int(std::ceil(e.y / srcTexel - 1e-6)), 1, maxSub) : maxSub;
+}
+
+// At most kMaxAreaSamplesPerTexel in all (the sphere map's outermost ring, where a texel
+// stretched diagonally asks for maxSub² otherwise).
+inline void capCounts(int& nx, int& ny) {
+    if (nx * ny > kMaxAreaSamplesPerTexel) {
+        const double scale = std::sqrt(double(kMaxAreaSamplesPerTexel) / (nx * ny));
+        nx = std::max(1, int(nx * scale));
+        ny = std::max(1, int(ny * scale));
+    }
+}
+
+// Sub-samples per destination axis = the footprint's extent along that axis in source texels (1
+// where the destination is finer than the source; more along the long side of stretched texels
+// such as the sphere map's rim).
+void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
+    nx = ny = 1;
+    const Projection& dstProj = a.dstProj;
+    const Vec2 centre(x + 0.5, y + 0.5);
+    if (const auto p = a.lookup(dstProj.pixelToDirExtended(centre))) {
+        // The source's resolution there: its texel's longer angular side (a latlong near a pole
+        // is finer in longitude than it holds information for).
+        const int sx = std::clamp(int(p->x), 0, a.src.width - 1), sy = std::clamp(int(p->y), 0, a.src.height - 1);
+        const double srcTexel = a.srcProj.texelLongerSide(sx, sy);
+        Vec2 e = texelAngularExtent(dstProj, x, y, 1);
+        // Stretched (sides differ by more than 2:1) or cut by the map's edge: look inside the
+        // texel too.
+        if (e.x > 2 * e.y || e.y > 2 * e.x || !dstProj.texelValid(x, y)) e = texelAngularExtent(dstProj, x, y, 4);
+        countsFromExtents(e, srcTexel, a.maxSub, nx, ny);
+    }
+    if (!dstProj.texelValid(x, y)) {
+        // A texel whose centre is off the map may still overlap it (the disc's rim).
+        nx = std::max(nx, 4);
+        ny = std::max(ny, 4);
+    }
+    capCounts(nx, ny);
+}
+
+// Integrates the source over destination texel (x, y) with nx × ny sub-samples weighted by the
+// destination's solid angle; writes out only where the texel is on the map.
+void areaIntegrate(const AreaContext& a, int x, int y, int nx, int ny, float* out, size_t& clamped, size_t& empty) {
+    const int nc = a.src.channels;
+    float v[kMaxChannels];
+    double acc[kMaxChannels] = {0, 0, 0, 0};
+    double wSum = 0, wCovered = 0;
+    for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+            const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
+            const auto d = a.dstProj.pixelToDir(q);
+            if (!d) continue;
+            const double w = nx * ny == 1 ? 1.0 : a.dstProj.solidAngleDensity(q);
+            if (w <= 0) continue;
+            wSum += w;
+            const auto p = a.lookup(*d);
+            if (!p) continue;
+            // Few samples per axis: bicubic reconstructs the source between them; with three
+            // or more, the box they span dominates and bilinear is enough.
+            if (nx <= 2 && ny <= 2) clamped += sampleBicubic(a.src, a.srcProj, *p, v);
+            else sampleBilinear(a.src, a.srcProj, *p, v);
+            for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
+            wCovered += w;
+        }
+    }
+    if (wSum <= 0) return;
+    if (wCovered <= 0) {
+        ++empty;
+        return;
+    }
+    for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
+    if (a.addAlpha) out[3] = float(wCovered / wSum);
+}
+
+// Bicubic read (float) of the 4×4 texels around p when they are all inside one chart and valid
+// (sampleBicubic's direct case), NC = 3 or 4 channels; false (nothing written) otherwise or when
+// a four-float read could pass the image's end. clampedOut: the undershoot clamp applied.
+template <int NC>
+inline bool bicubicDirect(const Image& src, const Projection& proj, double px, double py, __m128& r, bool& clampedOut) {
+    const double fx = px - 0.5, fy = py - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    if (x0 < 1 || y0 < 1 || x0 + 2 >= src.width || y0 + 2 >= src.height) return false;
+    const Chart chart = proj.chartAt(Vec2(px, py));
+    if (!(x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
+          (proj.chartsAreFull() || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) &&
+                                    proj.texelValid(x0 - 1, y0 + 2) && proj.texelValid(x0 + 2, y0 + 2)))))
+        return false;
+    const size_t rowStride = size_t(src.width) * NC;
+    const float* base = src.pixels.data() + size_t(y0 - 1) * rowStride + size_t(x0 - 1) * NC;
+    if (base + 3 * rowStride + 3 * NC + 4 > src.pixels.data() + src.pixels.size()) return false;
+    double wx[4], wy[4];
+    cubicWeights(fx - x0, wx);
+    cubicWeights(fy - y0, wy);
+    __m128 acc = _mm_setzero_ps(), mn = _mm_set1_ps(3.4e38f);
+    for (int j = 0; j < 4; ++j) {
+        const float* row = base + j * rowStride;
+        const __m128 t0 = _mm_loadu_ps(row), t1 = _mm_loadu_ps(row + NC), t2 = _mm_loadu_ps(row + 2 * NC),
+                     t3 = _mm_loadu_ps(row + 3 * NC);
+        __m128 h = _mm_mul_ps(_mm_set1_ps(float(wx[0])), t0);
+        h = _mm_add_ps(h, _mm_mul_ps(_mm_set1_ps(float(wx[1])), t1));
+        h = _mm_add_ps(h, _mm_mul_ps(_mm_set1_ps(float(wx[2])), t2));
+        h = _mm_add_ps(h, _mm_mul_ps(_mm_set1_ps(float(wx[3])), t3));
+        acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(float(wy[j])), h));
+        mn = _mm_min_ps(mn, _mm_min_ps(_mm_min_ps(t0, t1), _mm_min_ps(t2, t3)));
+    }
+    // sampleBicubic's undershoot rule: never below the smallest tap where below 0.
+    const __m128 under = _mm_and_ps(_mm_cmplt_ps(acc, mn), _mm_cmplt_ps(acc, _mm_setzero_ps()));
+    clampedOut = (_mm_movemask_ps(under) & ((1 << NC) - 1)) != 0;
+    acc = _mm_or_ps(_mm_and_ps(under, mn), _mm_andnot_ps(under, acc));
+    // Finite in, finite out: a sum of huge taps may overflow float; clamp as sampleBicubic does.
+    r = _mm_max_ps(_mm_min_ps(acc, _mm_set1_ps(3.4e38f)), _mm_set1_ps(-3.4e38f));
+    return true;
+}
+
+constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in one batch: every texel's fit
+
+struct AreaBuffers {
+    double dx[kAreaBatch], dy[kAreaBatch], dz[kAreaBatch], px[kAreaBatch], py[kAreaBatch];
+    std::uint8_t valid[kAreaBatch], flags[kAreaBatch];
+    // Corner directions of the tile's current row (top, bottom: count + 1 each) and the centres.
+    double cx[2][kTile + 1], cy[2][kTile + 1], cz[2][kTile + 1];
+    std::uint8_t cv[2][kTile + 1];
+    int nx[kTile], ny[kTile];
+    // The 5 × (4·count + 1) lattice at quarter-texel steps over one tile row, for texels
+    // stretched more than 2:1 (texelAngularExtent with grid 4).
+    double lx[5][4 * kTile + 1], ly[5][4 * kTile + 1], lz[5][4 * kTile + 1];
+    std::uint8_t lv[5][4 * kTile + 1];
+    std::uint8_t stretched[kTile];
+};
+
+inline double sq3(double ax, double ay, double az, double bx, double by, double bz) {
+    return (ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz);
+}
+// texelAngularExtent's chord → angle, applied to the largest squared chord (it is monotonic).
+inline double angleOfSquaredChord(double c2) {
+    const double c = std::sqrt(c2);
+    return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c));
+}
+
+// Angle between unit vectors from their chord, as texelAngularExtent computes it.
+inline double chordAngle(double ax, double ay, double az, double bx, double by, double bz) {
+    const double c = std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz));
+    return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c));
+}
+
+// One destination tile with the area filter; every texel of the tile is written (0 off the map).
+template <int NC>
+void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int tx1, int ty0, int ty1, size_t& clamped,
+                  size_t& empty) {
+    const Image& src = a.src;
+    const Projection& srcProj = a.srcProj;
+    const Projection& dstProj = a.dstProj;
+    const Mat3* R = a.identity ? nullptr : &a.R;
+    const int count = tx1 - tx0, nc = src.channels;
+    const int outNc = dst.channels;
+    const auto zero = [outNc](float* out) {
+        for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
+    };
+    const bool offMapSkip = std::min(dstProj.width(), dstProj.height()) >= 64 && a.maxSub <= 64;
+    const auto rotate = [&](int n) {
+        if (!R) return;
+        const Mat3& m = *R;
+        for (int i = 0; i < n; ++i) {
+            const double x = b.dx[i], yy = b.dy[i], z = b.dz[i];
+            b.dx[i] = m[0][0] * x + m[1][0] * yy + m[2][0] * z;
+            b.dy[i] = m[0][1] * x + m[1][1] * yy + m[2][1] * z;
+            b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
+        }
+    };
+    dstProj.rowToDirs(tx0, 1.0, ty0, count + 1, b.cx[0], b.cy[0], b.cz[0], b.cv[0]);
+    for (int y = ty0; y < ty1; ++y) {
+        const int top = (y - ty0) & 1, bot = top ^ 1;
+        dstProj.rowToDirs(tx0, 1.0, y + 1, count + 1, b.cx[bot], b.cy[bot], b.cz[bot], b.cv[bot]);
+        // The centres' source positions, for the source's resolution there.
+        dstProj.rowToDirs(tx0 + 0.5, 1.0, y + 0.5, count, b.dx, b.dy, b.dz, b.valid);
+        rotate(count);
+        srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+        bool anyStretched = false;
+        for (int i = 0; i < count; ++i) {
+            const int x = tx0 + i;
+            const bool ordinary = b.valid[i] && b.flags[i] != 0 && b.cv[top][i] && b.cv[top][i + 1] && b.cv[bot][i] &&
+                                  b.cv[bot][i + 1];
+            if (ordinary) {
+                const double ex = std::max(chordAngle(b.cx[top][i], b.cy[top][i], b.cz[top][i], b.cx[top][i + 1],
+                                                      b.cy[top][i + 1], b.cz[top][i + 1]),
+                                           chordAngle(b.cx[bot][i], b.cy[bot][i], b.cz[bot][i], b.cx[bot][i + 1],
+                                                      b.cy[bot][i + 1], b.cz[bot][i + 1]));
+                const double ey = std::max(chordAngle(b.cx[top][i], b.cy[top][i], b.cz[top][i], b.cx[bot][i],
+                                                      b.cy[bot][i], b.cz[bot][i]),
+                                           chordAngle(b.cx[top][i + 1], b.cy[top][i + 1], b.cz[top][i + 1],
+                                                      b.cx[bot][i + 1], b.cy[bot][i + 1], b.cz[bot][i + 1]));
+                const int sx = std::clamp(int(b.px[i]), 0, src.width - 1), sy = std::clamp(int(b.py[i]), 0, src.height - 1);
+                const double srcTexel = srcProj.texelLongerSide(sx, sy);
+                if (!(ex > 2 * ey || ey > 2 * ex)) {
+                    countsFromExtents(Vec2(ex, ey), srcTexel, a.maxSub, b.nx[i], b.ny[i]);
+                    capCounts(b.nx[i], b.ny[i]);
+                    b.stretched[i] = 0;
+                } else {
+                    b.nx[i] = 0;  // counts from the lattice below
+                    b.ny[i] = 0;
+                    b.px[i] = srcTexel;  // kept for it
+                    b.stretched[i] = 1;
+                    anyStretched = true;
+                }
+                continue;
+            }
+            b.stretched[i] = 0;
+            if (!b.valid[i] && !b.cv[top][i] && !b.cv[top][i + 1] && !b.cv[bot][i] && !b.cv[bot][i + 1] && offMapSkip) {
+                // Off the map at its centre and its four corners: the map's edge may cut into the
+                // texel by its sagitta only (≤ 1/(8r) texel for a disc of radius r ≥ 32 texels; the
+                // cross layouts' unused squares are whole texels), less than the 1/128 texel by
+                // which the sub-samples (≤ 64 per axis) keep off the texel's sides: every
+                // sub-sample would be off the map, and the texel stays 0 as on the exact path.
+                b.nx[i] = b.ny[i] = -1;
+                continue;
+            }
+            areaCounts(a, x, y, b.nx[i], b.ny[i]);  // the map's edge, a seam: the scalar counts
+        }
+        if (anyStretched) {
+            // Stretched texels: extents from the quarter-texel lattice, as texelAngularExtent
+            // with grid 4 (the lattice's positions are the same numbers).
+            const int m = 4 * count + 1;
+            for (int k = 0; k <= 4; ++k) dstProj.rowToDirs(tx0, 0.25, y + 0.25 * k, m, b.lx[k], b.ly[k], b.lz[k], b.lv[k]);
+            for (int i = 0; i < count; ++i) {
+                if (!b.stretched[i]) continue;
+                bool allValid = true;
+                double hx = 0, hy = 0;
+                for (int k = 0; k <= 4; ++k)
+                    for (int q = 4 * i; q <= 4 * i + 4; ++q) {
+                        allValid &= b.lv[k][q] != 0;
+                        if (q < 4 * i + 4)
+                            hx = std::max(hx, sq3(b.lx[k][q], b.ly[k][q], b.lz[k][q], b.lx[k][q + 1], b.ly[k][q + 1], b.lz[k][q + 1]));
+                        if (k < 4)
+                            hy = std::max(hy, sq3(b.lx[k][q], b.ly[k][q], b.lz[k][q], b.lx[k + 1][q], b.ly[k + 1][q], b.lz[k + 1][q]));
+                    }
+                if (!allValid) {
+                    areaCounts(a, tx0 + i, y, b.nx[i], b.ny[i]);
+                    continue;
+                }
+                const Vec2 e(4.0 * angleOfSquaredChord(hx), 4.0 * angleOfSquaredChord(hy));
+                countsFromExtents(e, b.px[i], a.maxSub, b.nx[i], b.ny[i]);
+                capCounts(b.nx[i], b.ny[i]);
+            }
+        }
+        // Runs of ordinary texels with equal counts: one batch of sub-sample positions each.
+        for (int i = 0; i < count;) {
+            const int nx = b.nx[i], ny = b.ny[i];  // nx·ny ≤ kAreaBatch (capCounts)
+            if (nx < 0) {  // off the map
+                zero(dst.at(tx0 + i, y));
+                ++i;
+                continue;
+            }
+            int run = 1;
+            while (i + run < count && b.nx[i + run] == nx && b.ny[i + run] == ny && (run + 1) * nx * ny <= kAreaBatch) ++run;
+            const int perRow = run * nx, n = perRow * ny;
+            for (int j = 0; j < ny; ++j)
+                dstProj.rowToDirs(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.dx + j * perRow,
+                                  b.dy + j * perRow, b.dz + j * perRow, b.valid + j * perRow);
+            rotate(n);
+            srcProj.dirsToPixels(n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+            const bool cubic = nx <= 2 && ny <= 2;
+            for (int k = 0; k < run; ++k) {
+                const int x = tx0 + i + k;
+                double acc[kMaxChannels] = {0, 0, 0, 0};
+                double wSum = 0, wCovered = 0;
+                float v[kMaxChannels];
+                for (int j = 0; j < ny; ++j) {
+                    for (int s = 0; s < nx; ++s) {
+                        const int idx = j * perRow + k * nx + s;
+                        if (!b.valid[idx]) continue;
+                        const double w =
+                            nx * ny == 1 ? 1.0 : dstProj.solidAngleDensity(Vec2(x + (s + 0.5) / nx, y + (j + 0.5) / ny));
+                        if (w <= 0) continue;
+                        wSum += w;
+                        const std::uint8_t flag = b.flags[idx];
+                        if (flag == 0) continue;
+                        const Vec2 p(b.px[idx], b.py[idx]);
+                        if (cubic) {
+                            bool cl = false;
+                            __m128 r;
+                            if constexpr (NC == 3 || NC == 4) {
+                                if (flag == 2 && bicubicDirect<NC>(src, srcProj, p.x, p.y, r, cl)) {
+                                    alignas(16) float t4[4];
+                                    _mm_store_ps(t4, r);
+                                    for (int c = 0; c < NC; ++c) acc[c] += w * t4[c];
+                                    clamped += cl;
+                                    wCovered += w;
+                                    continue;
+                                }
+                            }
+                            clamped += sampleBicubic(src, srcProj, p, v);
+                        } else if (flag == 2) {
+                            bilinearInterior(src, p.x, p.y, v);
+                        } else {
+                            sampleBilinear(src, srcProj, p, v);
+                        }
+                        for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
+                        wCovered += w;
+                    }
+                }
+                float* out = dst.at(x, y);
+                if (wSum <= 0) {
+                    zero(out);
+                    continue;
+                }
+                if (wCovered <= 0) {
+                    zero(out);
+                    ++empty;
+                    continue;
+                }
+                for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
+                if (a.addAlpha) out[3] = float(wCovered / wSum);
+            }
+            i += run;
+        }
+    }
+}
+
 } // namespace
 
 std::optional<Filter> parseFilter(std::string_view name) {
@@ -312,11 +657,12 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     const Filter filter = options.filter;
     const int maxSub = std::clamp(options.maxAreaSamples, 1, 256);
     const bool fastPoint = !options.exact && filter != Filter::Area;
+    const bool fastArea = !options.exact && filter == Filter::Area;
     // Reuse the destination's storage when it has the right size (no allocation, no page
     // faults on repeated calls). The fast path writes every texel, zeros included.
     if (dst.width != W || dst.height != H || dst.channels != outNc || dst.pixels.size() != size_t(W) * H * outNc)
         dst = Image(W, H, outNc, 0.0f);
-    else if (!fastPoint)
+    else if (!fastPoint && !fastArea)
         std::fill(dst.pixels.begin(), dst.pixels.end(), 0.0f);
 
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
@@ -348,15 +694,35 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
         }
         return {};
     }
-    const auto toSource = [&](const Vec3& d) { return identity ? d : R * d; };
-    // A position outside the source image has no data (a mirror ball partly out of the photo):
-    // never read the clamped border instead.
-    const double srcW = src.width, srcH = src.height;
-    const auto lookup = [&](const Vec3& d) -> std::optional<Vec2> {
-        const auto p = srcProj.dirToPixel(toSource(d));
-        if (!p || !(p->x >= 0 && p->y >= 0 && p->x <= srcW && p->y <= srcH)) return std::nullopt;
-        return p;
-    };
+    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha};
+    const auto lookup = [&](const Vec3& d) { return area.lookup(d); };
+    if (fastArea) {
+        const int tilesY = (H + kTile - 1) / kTile;
+        parallelFor(tilesY, 1, options.threads, [&](int t0, int t1) {
+            size_t clamped = 0, empty = 0;
+            auto buffers = std::make_unique<AreaBuffers>();
+            for (int t = t0; t < t1; ++t) {
+                const int ty0 = t * kTile, ty1 = std::min(H, ty0 + kTile);
+                for (int tx0 = 0; tx0 < W; tx0 += kTile) {
+                    const int tx1 = std::min(W, tx0 + kTile);
+                    switch (nc) {
+                    case 3: fastAreaTile<3>(dst, area, *buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+                    case 4: fastAreaTile<4>(dst, area, *buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+                    default: fastAreaTile<0>(dst, area, *buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+                    }
+                }
+                const int done = rowsDone += ty1 - ty0;
+                options.reporter.step("resample", double(done) / H);
+            }
+            clampedTotal += clamped;
+            emptyTotal += empty;
+        });
+        if (stats) {
+            stats->negativeClamped = clampedTotal;
+            stats->emptyTexels = emptyTotal;
+        }
+        return {};
+    }
 
     parallelFor(H, 8, options.threads, [&](int y0, int y1) {
         size_t clamped = 0, empty = 0;
@@ -379,65 +745,9 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
                     if (addAlpha) out[3] = 1.0f;
                     continue;
                 }
-                // Area: integrate the source over the destination texel's footprint with the
-                // destination's solid-angle weights. Sub-samples per destination axis = the
-                // footprint's extent along that axis in source texels (1 where the destination is
-                // finer than the source; more along the long side of stretched texels such as the
-                // sphere map's rim).
-                int nx = 1, ny = 1;
-                const Vec3 dc = dstProj.pixelToDirExtended(centre);
-                if (const auto p = lookup(dc)) {
-                    // The source's resolution there: its texel's longer angular side (a latlong
-                    // near a pole is finer in longitude than it holds information for).
-                    const int sx = std::clamp(int(p->x), 0, src.width - 1), sy = std::clamp(int(p->y), 0, src.height - 1);
-                    const Vec2 se = texelAngularExtent(srcProj, sx, sy, 1);
-                    const double srcTexel = std::max(se.x, se.y);
-                    Vec2 e = texelAngularExtent(dstProj, x, y, 1);
-                    // Stretched (sides differ by more than 2:1) or cut by the map's edge: look
-                    // inside the texel too.
-                    if (e.x > 2 * e.y || e.y > 2 * e.x || !dstProj.texelValid(x, y)) e = texelAngularExtent(dstProj, x, y, 4);
-                    nx = srcTexel > 0 ? std::clamp(int(std::ceil(e.x / srcTexel - 1e-6)), 1, maxSub) : maxSub;
-                    ny = srcTexel > 0 ? std::clamp(int(std::ceil(e.y / srcTexel - 1e-6)), 1, maxSub) : maxSub;
-                }
-                if (!dstProj.texelValid(x, y)) {
-                    // A texel whose centre is off the map may still overlap it (the disc's rim).
-                    nx = std::max(nx, 4);
-                    ny = std::max(ny, 4);
-                }
-                // At most kMaxAreaSamplesPerTexel in all (the sphere map's outermost ring, where
-                // a texel stretched diagonally asks for maxSub² otherwise).
-                if (nx * ny > kMaxAreaSamplesPerTexel) {
-                    const double scale = std::sqrt(double(kMaxAreaSamplesPerTexel) / (nx * ny));
-                    nx = std::max(1, int(nx * scale));
-                    ny = std::max(1, int(ny * scale));
-                }
-                double acc[kMaxChannels] = {0, 0, 0, 0};
-                double wSum = 0, wCovered = 0;
-                for (int j = 0; j < ny; ++j) {
-                    for (int i = 0; i < nx; ++i) {
-                        const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
-                        const auto d = dstProj.pixelToDir(q);
-                        if (!d) continue;
-                        const double w = nx * ny == 1 ? 1.0 : dstProj.solidAngleDensity(q);
-                        if (w <= 0) continue;
-                        wSum += w;
-                        const auto p = lookup(*d);
-                        if (!p) continue;
-                        // Few samples per axis: bicubic reconstructs the source between them;
-                        // with three or more, the box they span dominates and bilinear is enough.
-                        if (nx <= 2 && ny <= 2) clamped += sampleBicubic(src, srcProj, *p, v);
-                        else sampleBilinear(src, srcProj, *p, v);
-                        for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
-                        wCovered += w;
-                    }
-                }
-                if (wSum <= 0) continue;
-                if (wCovered <= 0) {
-                    ++empty;
-                    continue;
-                }
-                for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
-                if (addAlpha) out[3] = float(wCovered / wSum);
+                int nx, ny;
+                areaCounts(area, x, y, nx, ny);
+                areaIntegrate(area, x, y, nx, ny, out, clamped, empty);
             }
             const int done = ++rowsDone;
             if ((done & 63) == 0) options.reporter.step("resample", double(done) / H);

@@ -83,6 +83,11 @@ public:
     virtual void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
                               std::uint8_t* flags) const;
 
+    /// The longer of texel (x, y)'s two angular extents: max of texelAngularExtent(*this, x, y, 1)
+    /// (the default computes exactly that; a layout may give it in closed form). The area
+    /// filter's measure of the source's resolution.
+    virtual double texelLongerSide(int x, int y) const;
+
     /// The texel holding the data for integer texel (x, y) as seen from `chart`: (x, y) itself
     /// when it lies in the chart and is valid, otherwise the texel across the seam.
     glm::ivec2 resolveTexel(int x, int y, const Chart& chart) const;
