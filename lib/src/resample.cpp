@@ -439,6 +439,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     const Mat3* R = a.identity ? nullptr : &a.R;
     const int count = tx1 - tx0, nc = src.channels;
     const int outNc = dst.channels;
+    const double uniform = dstProj.uniformDensity();
     const auto zero = [outNc](float* out) {
         for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
     };
@@ -554,8 +555,10 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     for (int s = 0; s < nx; ++s) {
                         const int idx = j * perRow + k * nx + s;
                         if (!b.valid[idx]) continue;
-                        const double w =
-                            nx * ny == 1 ? 1.0 : dstProj.solidAngleDensity(Vec2(x + (s + 0.5) / nx, y + (j + 0.5) / ny));
+                        // On the map (valid), an equal-area destination's density is its constant.
+                        const double w = nx * ny == 1 ? 1.0
+                                         : uniform > 0 ? uniform
+                                                       : dstProj.solidAngleDensity(Vec2(x + (s + 0.5) / nx, y + (j + 0.5) / ny));
                         if (w <= 0) continue;
                         wSum += w;
                         const std::uint8_t flag = b.flags[idx];

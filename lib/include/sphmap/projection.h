@@ -60,6 +60,10 @@ public:
     virtual double texelSolidAngle(int x, int y) const = 0;
     /// Solid angle per unit pixel area at an image position (sr / px²); 0 outside the map.
     virtual double solidAngleDensity(const Vec2& pixel) const = 0;
+    /// The solid-angle density (sr / px²) where it is the same at every position on the map (an
+    /// equal-area layout: the sphere map), else 0. Lets the area filter skip solidAngleDensity
+    /// per sub-sample.
+    virtual double uniformDensity() const { return 0.0; }
     /// Does texel (x, y) hold a sample of the map (its centre lies on the map)?
     virtual bool texelValid(int x, int y) const;
     /// The chart that contains an image position (for seam-aware interpolation).
