@@ -60,6 +60,10 @@ public:
     virtual double texelSolidAngle(int x, int y) const = 0;
     /// Solid angle per unit pixel area at an image position (sr / px²); 0 outside the map.
     virtual double solidAngleDensity(const Vec2& pixel) const = 0;
+    /// The solid-angle density (sr / px²) where it is the same at every position on the map (an
+    /// equal-area layout: the sphere map), else 0. Lets the area filter skip solidAngleDensity
+    /// per sub-sample.
+    virtual double uniformDensity() const { return 0.0; }
     /// Does texel (x, y) hold a sample of the map (its centre lies on the map)?
     virtual bool texelValid(int x, int y) const;
     /// The chart that contains an image position (for seam-aware interpolation).
@@ -82,6 +86,11 @@ public:
     /// library agree with dirToPixel to about 1e-12 of the image size; this default calls it.
     virtual void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
                               std::uint8_t* flags) const;
+
+    /// The longer of texel (x, y)'s two angular extents: max of texelAngularExtent(*this, x, y, 1)
+    /// (the default computes exactly that; a layout may give it in closed form). The area
+    /// filter's measure of the source's resolution.
+    virtual double texelLongerSide(int x, int y) const;
 
     /// The texel holding the data for integer texel (x, y) as seen from `chart`: (x, y) itself
     /// when it lies in the chart and is valid, otherwise the texel across the seam.
