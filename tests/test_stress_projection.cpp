@@ -105,7 +105,6 @@ double toFloat(double v) {
 
 struct Tally {
     long cases = 0, failures = 0;
-    long stripBoundary = 0;  // float positions that rounded onto a face boundary of the strip
     double worst = 0;  // worst round-trip angle (rad)
     double worstAt[3] = {0, 0, 0};
     void fail() { ++failures; }
@@ -133,17 +132,10 @@ void check(const Projection& p, Vec3 dir, bool floatCaller, Tally& t, double bou
     if (degenerate) return;  // a pixel for a zero vector is allowed if finite and in range
     if (floatCaller) {
         q = Vec2(toFloat(q.x), toFloat(q.y));
-        // The vertical strip stacks faces that are not neighbours on the cube (+X over −X):
-        // a direction on a cube edge maps 1e-9 px inside its face, and rounding to float puts
-        // it on the boundary row, which belongs to the next face of the strip. A limitation of
-        // the layout for float callers (docs/reliability.md), counted apart, not a failure.
-        if (p.layout() == Layout::CubeStrip) {
-            const double r = std::fmod(q.y, double(p.width()));
-            if (r < 1e-3 || p.width() - r < 1e-3) {
-                ++t.stripBoundary;
-                return;
-            }
-        }
+        // The vertical strip stacks faces that are not neighbours on the cube (+X over −X): a
+        // position on a face's far edge that rounded onto the next face's first row would come
+        // back π away. The cube keeps edge positions 5e-7 of a face inside (kEdgeNudge), more
+        // than a float's half ulp there, so the round trip below asserts it.
     }
     const Vec3 back = p.pixelToDirExtended(q);
     const auto inMap = p.pixelToDir(q);
@@ -153,6 +145,13 @@ void check(const Projection& p, Vec3 dir, bool floatCaller, Tally& t, double bou
         return;
     }
     const double err = angle(unit(dir), back);
+    // A cube direction on a face's far edge is placed 5e-7 of a face inside (kEdgeNudge): up to
+    // 5e-7 rad of round trip (1e-6 in tangent units, dθ/ds ≤ 1/2 there) besides the rounding.
+    if (!floatCaller && (p.layout() == Layout::CubeStrip || p.layout() == Layout::CrossH || p.layout() == Layout::CrossV)) {
+        const double n = p.width() / (p.layout() == Layout::CrossH ? 4.0 : p.layout() == Layout::CrossV ? 3.0 : 1.0);
+        const double lx = std::fmod(q.x, n), ly = std::fmod(q.y, n);
+        if (n - lx <= 5.1e-7 * n || n - ly <= 5.1e-7 * n) bound = std::max(bound, 6e-7);
+    }
     if (err > t.worst) {
         t.worst = err;
         t.worstAt[0] = dir.x, t.worstAt[1] = dir.y, t.worstAt[2] = dir.z;
@@ -194,10 +193,11 @@ TEST(StressProjection, RandomAndAdversarialDirections) {
             std::mt19937_64 rng(1234 + int(layout) * 2 + floatCaller);
             std::normal_distribution<double> g;
             for (long i = 0; i < randomCount; ++i) check(p, Vec3(g(rng), g(rng), g(rng)), floatCaller, t, bound);
-            std::printf("stress %-8s %-6s: %ld directions (%zu adversarial), %ld failures, worst round trip %.3g rad (bound %.0e) at (%.3g, %.3g, %.3g)%s\n",
+            std::printf("stress %-8s %-6s: %ld directions (%zu adversarial), %ld failures, worst round trip %.3g rad (bound %.0e) at (%.3g, %.3g, %.3g)\n",
                         p.name().c_str(), floatCaller ? "float" : "double", t.cases, adversarial.size(), t.failures, t.worst,
-                        bound, t.worstAt[0], t.worstAt[1], t.worstAt[2],
-                        t.stripBoundary ? (", " + std::to_string(t.stripBoundary) + " on a strip face boundary").c_str() : "");
+                        bound, t.worstAt[0], t.worstAt[1], t.worstAt[2]);
+            if (!floatCaller && layout != Layout::Sphere && layout != Layout::LatLong && layout != Layout::Angular)
+                std::printf("  (directions on a face's far edge: bound 6e-07, kEdgeNudge)\n");
             EXPECT_EQ(t.failures, 0) << p.name();
             allCases += t.cases;
             allFailures += t.failures;

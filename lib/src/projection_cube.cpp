@@ -45,11 +45,12 @@ std::array<Placement, 6> placementsFor(Layout layout) {
     }
 }
 
-// Edge directions are placed this fraction of a face inside their face (toImage). A nudge that
-// survives float rounding (≥ 3.6e-7 of a face at six faces' height) moves an edge direction's
-// round trip by ≥ 3.6e-7 rad, over the 1e-7 rad test_stress_projection asserts in double; so it
-// stays at 1e-9 (docs/reliability.md, Open).
-constexpr double kEdgeNudge = 1e-9;
+// Edge directions are placed this fraction of a face inside their face (toImage), so that a
+// position held in float stays on its own face: at six faces' height a float's half ulp is at most
+// 6·2⁻²⁴ ≈ 3.6e-7 of a face, under 5e-7. The cost is the round trip of a direction on a face's far
+// edge: 5e-7 of a face is 1e-6 in tangent units, at most 5e-7 rad (dθ/ds ≤ 1/2 at the edge);
+// test_stress_projection bounds those directions at 6e-7 rad and every other at 1e-7.
+constexpr double kEdgeNudge = 5e-7;
 
 // F(x, y) = atan2(x·y, sqrt(x² + y² + 1)): solid angle of the face rectangle [0,x]×[0,y].
 double cornerSolidAngle(double x, double y) { return std::atan2(x * y, std::sqrt(x * x + y * y + 1.0)); }
