@@ -33,9 +33,13 @@ echo "scripts/asan.sh: build took $((built - start)) s"
 # leaks of system libraries suppressed (fuzz/lsan.supp; they are not ours).
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-export LSAN_OPTIONS=suppressions=$ROOT/fuzz/lsan.supp:print_suppressions=0
-# The robust CLI tests run the binary as `nobody`: the suppressions file must be readable by it.
-chmod a+r "$ROOT/fuzz/lsan.supp"
+# The robust CLI tests run the binary as `nobody`, and a clone may sit below a folder only root may
+# enter (CI's mktemp -d): LSan dies if it cannot read its suppressions, so they go to /tmp.
+SUPP=$(mktemp /tmp/sphmap-lsan.XXXXXX.supp)
+trap 'rm -f "$SUPP"' EXIT
+cp "$ROOT/fuzz/lsan.supp" "$SUPP"
+chmod 644 "$SUPP"
+export LSAN_OPTIONS=suppressions=$SUPP:print_suppressions=0
 
 status=0
 ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 1800 "$@" || status=$?
