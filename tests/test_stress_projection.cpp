@@ -335,9 +335,11 @@ TEST(StressResample, ExtremeMapsStayFiniteAndConserveEnergy) {
                 // accuracy of its sub-sampling (measured < 1 % on smooth maps; a lone texel or a
                 // Nyquist checkerboard is the worst case: 10 % allowed). Point filters only resample.
                 if (f == Filter::Area && std::string(m.name) != "max float") {
-                    // A lone source texel smaller than an output texel is hit by a varying number
-                    // of the area filter's sub-samples: measured 21 % (sphere 96²) and 18 % (cube)
-                    // here; 30 % bounds it (docs/reliability.md: exact overlap weights would fix it).
+                    // A lone source texel smaller than an output texel: its bicubic/bilinear
+                    // sub-samples' weights do not sum to one exactly: measured 8.1 % (sphere 96²)
+                    // and 17.6 % (cube) here since the sample counts follow the footprint's extent
+                    // in source pixels (21 % / 18 % before); 30 % bounds it (docs/reliability.md;
+                    // tests/test_stress_resample.cpp puts the texel at 48–64 places).
                     const double allowed = std::string(m.name) == "spike 1e30" ? 0.3 : 0.1;
                     const double in = flux(m.image, **src, 0), out = flux(*r, **dst, 0);
                     const double rel = std::abs(out / in - 1);

@@ -281,11 +281,70 @@ struct AreaContext {
     }
 };
 
+// The source texel's longer angular side (Projection::texelLongerSide), taken from the texel one
+// step inwards where (x, y) is on its chart's last column or row: there the texel's far corners
+// lie on the next chart (a cube strip's next face) and the extent came out as the angle between
+// faces (3.1 rad at a face's corner texel, which left a lone texel there with one sub-sample and
+// 605 % of its flux in a latlong 128×64).
+inline glm::ivec2 inwardTexel(const Projection& p, int x, int y) {
+    const Chart c = p.chartAt(Vec2(x + 0.5, y + 0.5));
+    if (x + 1 >= c.x1 && x - 1 >= c.x0) --x;
+    if (y + 1 >= c.y1 && y - 1 >= c.y0) --y;
+    return {x, y};
+}
+inline double sourceTexelSize(const Projection& p, int x, int y) {
+    const glm::ivec2 t = inwardTexel(p, x, y);
+    return p.texelLongerSide(t.x, t.y);
+}
+
 // Sub-samples per destination axis from the destination texel's angular extent e and the source
 // texel's longer side: the footprint's extent along that axis in source texels.
 inline void countsFromExtents(const Vec2& e, double srcTexel, int maxSub, int& nx, int& ny) {
     nx = srcTexel > 0 ? std::clamp(int(std::ceil(e.x / srcTexel - 1e-6)), 1, maxSub) : maxSub;
     ny = srcTexel > 0 ? std::clamp(int(std::ceil(e.y / srcTexel - 1e-6)), 1, maxSub) : maxSub;
+}
+
+inline bool sameChart(const Chart& a, const Chart& b) { return a.x0 == b.x0 && a.y0 == b.y0 && a.x1 == b.x1 && a.y1 == b.y1; }
+
+// The footprint's extent in source pixels along the destination's x and y axes, from its four
+// corners' source positions (00, 10, 01, 11): the longer of the two edges along each axis. False
+// when the corners lie in different charts (a cube's faces: pixel distances mean nothing there).
+// A latlong's seam is crossed the short way round.
+inline bool pixelExtents(const Projection& srcProj, const double px[4], const double py[4], const Chart ch[4], double& ex,
+                         double& ey) {
+    for (int k = 1; k < 4; ++k)
+        if (!sameChart(ch[k], ch[0])) return false;
+    const double wrap = srcProj.layout() == Layout::LatLong ? double(srcProj.width()) : 0.0;
+    const auto dist = [&](int a, int b) {
+        double dx = std::abs(px[a] - px[b]);
+        if (wrap > 0 && dx > 0.5 * wrap) dx = wrap - dx;
+        const double dy = py[a] - py[b];
+        return std::sqrt(dx * dx + dy * dy);
+    };
+    ex = std::max(dist(0, 1), dist(2, 3));
+    ey = std::max(dist(0, 2), dist(1, 3));
+    return std::isfinite(ex) && std::isfinite(ey);
+}
+
+// Raises the counts to at least the footprint's extent in source pixels along each axis (its
+// corners mapped into the source): every source texel under the footprint then gets about one
+// sub-sample per pixel, so that its bilinear or bicubic weights sum to about one. The angular
+// rule alone, which measures the source by its texel's longer side, gave far fewer where a
+// latlong's texels near a pole are 1/sin(colatitude) times narrower in longitude, and a lone
+// texel there kept anything from 0 to 4× its flux (issue 6). Capping this at two sub-samples per
+// axis (tried) loses lone texels in the three rows next to a pole entirely.
+inline void raiseToPixelCounts(double ex, double ey, int maxSub, int& nx, int& ny) {
+    nx = std::max(nx, std::clamp(int(std::ceil(ex - 1e-6)), 1, maxSub));
+    ny = std::max(ny, std::clamp(int(std::ceil(ey - 1e-6)), 1, maxSub));
+}
+
+// A footprint whose corners lie in different charts of the source (across a cube's edge): its
+// angular extent e over the source texel's shorter side stands for its extent in source pixels.
+inline void raiseAcrossCharts(const Vec2& e, const Projection& srcProj, int sx, int sy, int maxSub, int& nx, int& ny) {
+    const glm::ivec2 t = inwardTexel(srcProj, sx, sy);
+    const Vec2 s = texelAngularExtent(srcProj, t.x, t.y, 1);
+    const double shorter = std::min(s.x, s.y);
+    if (shorter > 0) raiseToPixelCounts(e.x / shorter, e.y / shorter, maxSub, nx, ny);
 }
 
 // At most kMaxAreaSamplesPerTexel in all (the sphere map's outermost ring, where a texel
@@ -309,12 +368,32 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
         // The source's resolution there: its texel's longer angular side (a latlong near a pole
         // is finer in longitude than it holds information for).
         const int sx = std::clamp(int(p->x), 0, a.src.width - 1), sy = std::clamp(int(p->y), 0, a.src.height - 1);
-        const double srcTexel = a.srcProj.texelLongerSide(sx, sy);
+        const double srcTexel = sourceTexelSize(a.srcProj, sx, sy);
         Vec2 e = texelAngularExtent(dstProj, x, y, 1);
         // Stretched (sides differ by more than 2:1) or cut by the map's edge: look inside the
         // texel too.
         if (e.x > 2 * e.y || e.y > 2 * e.x || !dstProj.texelValid(x, y)) e = texelAngularExtent(dstProj, x, y, 4);
         countsFromExtents(e, srcTexel, a.maxSub, nx, ny);
+        // The corners in the source, where all four are on both maps.
+        double px[4], py[4];
+        Chart ch[4];
+        bool all = true;
+        for (int k = 0; k < 4 && all; ++k) {
+            const auto d = dstProj.pixelToDir(Vec2(x + (k & 1), y + (k >> 1)));
+            const auto q = d ? a.lookup(*d) : std::nullopt;
+            if (!q) {
+                all = false;
+                break;
+            }
+            px[k] = q->x;
+            py[k] = q->y;
+            ch[k] = a.srcProj.chartAt(*q);
+        }
+        double ex, ey;
+        if (all) {
+            if (pixelExtents(a.srcProj, px, py, ch, ex, ey)) raiseToPixelCounts(ex, ey, a.maxSub, nx, ny);
+            else raiseAcrossCharts(e, a.srcProj, sx, sy, a.maxSub, nx, ny);
+        }
     }
     if (!dstProj.texelValid(x, y)) {
         // A texel whose centre is off the map may still overlap it (the disc's rim).
@@ -406,12 +485,18 @@ struct AreaBuffers {
     // Corner directions of the tile's current row (top, bottom: count + 1 each) and the centres.
     double cx[2][kTile + 1], cy[2][kTile + 1], cz[2][kTile + 1];
     std::uint8_t cv[2][kTile + 1];
+    // The corners' source positions, flags (dirsToPixels's) and charts.
+    double cpx[2][kTile + 1], cpy[2][kTile + 1];
+    std::uint8_t cfl[2][kTile + 1];
+    Chart cch[2][kTile + 1];
     int nx[kTile], ny[kTile];
     // The 5 × (4·count + 1) lattice at quarter-texel steps over one tile row, for texels
     // stretched more than 2:1 (texelAngularExtent with grid 4).
     double lx[5][4 * kTile + 1], ly[5][4 * kTile + 1], lz[5][4 * kTile + 1];
     std::uint8_t lv[5][4 * kTile + 1];
     std::uint8_t stretched[kTile];
+    double pex[kTile], pey[kTile];  // the footprint's extent in source pixels (0: not known, −1: across charts)
+    int sx[kTile], sy[kTile];       // the source texel under the centre
 };
 
 inline double sq3(double ax, double ay, double az, double bx, double by, double bz) {
@@ -454,10 +539,21 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
         }
     };
-    dstProj.rowToDirs(tx0, 1.0, ty0, count + 1, b.cx[0], b.cy[0], b.cz[0], b.cv[0]);
+    // One row of corners (count + 1) into slot r: directions, then their source positions.
+    const auto cornerRow = [&](int r, int y) {
+        dstProj.rowToDirs(tx0, 1.0, y, count + 1, b.cx[r], b.cy[r], b.cz[r], b.cv[r]);
+        std::copy_n(b.cx[r], count + 1, b.dx);
+        std::copy_n(b.cy[r], count + 1, b.dy);
+        std::copy_n(b.cz[r], count + 1, b.dz);
+        rotate(count + 1);
+        srcProj.dirsToPixels(count + 1, b.dx, b.dy, b.dz, b.cpx[r], b.cpy[r], b.cfl[r]);
+        for (int i = 0; i <= count; ++i)
+            if (b.cv[r][i] && b.cfl[r][i]) b.cch[r][i] = srcProj.chartAt(Vec2(b.cpx[r][i], b.cpy[r][i]));
+    };
+    cornerRow(0, ty0);
     for (int y = ty0; y < ty1; ++y) {
         const int top = (y - ty0) & 1, bot = top ^ 1;
-        dstProj.rowToDirs(tx0, 1.0, y + 1, count + 1, b.cx[bot], b.cy[bot], b.cz[bot], b.cv[bot]);
+        cornerRow(bot, y + 1);
         // The centres' source positions, for the source's resolution there.
         dstProj.rowToDirs(tx0 + 0.5, 1.0, y + 0.5, count, b.dx, b.dy, b.dz, b.valid);
         rotate(count);
@@ -477,9 +573,24 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                                            chordAngle(b.cx[top][i + 1], b.cy[top][i + 1], b.cz[top][i + 1],
                                                       b.cx[bot][i + 1], b.cy[bot][i + 1], b.cz[bot][i + 1]));
                 const int sx = std::clamp(int(b.px[i]), 0, src.width - 1), sy = std::clamp(int(b.py[i]), 0, src.height - 1);
-                const double srcTexel = srcProj.texelLongerSide(sx, sy);
+                const double srcTexel = sourceTexelSize(srcProj, sx, sy);
+                // The footprint's extent in source pixels (0 where its corners are not all on the
+                // source, −1 where they are in different charts).
+                b.pex[i] = b.pey[i] = 0;
+                if (b.cfl[top][i] && b.cfl[top][i + 1] && b.cfl[bot][i] && b.cfl[bot][i + 1]) {
+                    const double qx[4] = {b.cpx[top][i], b.cpx[top][i + 1], b.cpx[bot][i], b.cpx[bot][i + 1]};
+                    const double qy[4] = {b.cpy[top][i], b.cpy[top][i + 1], b.cpy[bot][i], b.cpy[bot][i + 1]};
+                    const Chart ch[4] = {b.cch[top][i], b.cch[top][i + 1], b.cch[bot][i], b.cch[bot][i + 1]};
+                    double pex, pey;
+                    if (pixelExtents(srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey;
+                    else b.pex[i] = -1;
+                }
+                b.sx[i] = sx;
+                b.sy[i] = sy;
                 if (!(ex > 2 * ey || ey > 2 * ex)) {
                     countsFromExtents(Vec2(ex, ey), srcTexel, a.maxSub, b.nx[i], b.ny[i]);
+                    if (b.pex[i] > 0) raiseToPixelCounts(b.pex[i], b.pey[i], a.maxSub, b.nx[i], b.ny[i]);
+                    else if (b.pex[i] < 0) raiseAcrossCharts(Vec2(ex, ey), srcProj, sx, sy, a.maxSub, b.nx[i], b.ny[i]);
                     capCounts(b.nx[i], b.ny[i]);
                     b.stretched[i] = 0;
                 } else {
@@ -526,6 +637,8 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 }
                 const Vec2 e(4.0 * angleOfSquaredChord(hx), 4.0 * angleOfSquaredChord(hy));
                 countsFromExtents(e, b.px[i], a.maxSub, b.nx[i], b.ny[i]);
+                if (b.pex[i] > 0) raiseToPixelCounts(b.pex[i], b.pey[i], a.maxSub, b.nx[i], b.ny[i]);
+                else if (b.pex[i] < 0) raiseAcrossCharts(e, srcProj, b.sx[i], b.sy[i], a.maxSub, b.nx[i], b.ny[i]);
                 capCounts(b.nx[i], b.ny[i]);
             }
         }

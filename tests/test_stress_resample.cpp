@@ -1,0 +1,136 @@
+// The area filter keeps a lone source texel's flux (issue 6): one texel of 1e30 on a black map,
+// smaller than an output texel, at many places (the latlong's poles and seam, cube edges and
+// corners, the sphere map's rim), through both paths (the batch path and ResampleOptions::exact).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "sphmap/resample.h"
+
+using namespace sphmap;
+
+namespace {
+
+struct Pair {
+    Layout from;
+    int fromN;
+    Layout to;
+    int toN;
+    double bound;  // worst |flux out / flux in − 1| allowed over the positions, both paths
+};
+
+double flux(const Image& img, const Projection& p) {
+    double f = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) f += double(img.at(x, y)[0]) * p.texelSolidAngle(x, y);
+    return f;
+}
+
+// Texel positions of a source layout at the places where the area filter's footprint is hard to
+// sub-sample, plus a spread of ordinary ones (a fixed pseudo-random sequence).
+std::vector<glm::ivec2> positions(const Projection& p) {
+    const int W = p.width(), H = p.height();
+    std::vector<glm::ivec2> v;
+    switch (p.layout()) {
+    case Layout::LatLong:
+        // Poles (rows 0, 1, H−2, H−1), the seam (columns 0, W−1), both at once.
+        for (int y : {0, 1, 2, H / 8, H / 2, H - 3, H - 2, H - 1})
+            for (int x : {0, W - 1, W / 4 + 1, 77}) v.push_back({x, y});
+        break;
+    case Layout::CubeStrip: {
+        // Faces are W×W, stacked: edges and corners of every face.
+        const int n = W;
+        for (int f = 0; f < 6; ++f)
+            for (glm::ivec2 q : {glm::ivec2(0, 0), glm::ivec2(n - 1, 0), glm::ivec2(0, n - 1), glm::ivec2(n - 1, n - 1),
+                                 glm::ivec2(n / 2, 0), glm::ivec2(0, n / 2), glm::ivec2(n - 1, n / 3), glm::ivec2(n / 3, n - 1)})
+                v.push_back({q.x, f * n + q.y});
+        break;
+    }
+    default:
+        // Sphere map: texels on the rim (the outermost valid texel along 16 rays), the centre.
+        for (int k = 0; k < 16; ++k) {
+            const double a = 2 * 3.14159265358979 * (k + 0.3) / 16;
+            glm::ivec2 last(W / 2, H / 2);
+            for (double r = 0; r < W; r += 0.25) {
+                const int x = int(W / 2 + r * std::cos(a)), y = int(H / 2 + r * std::sin(a));
+                if (x < 0 || y < 0 || x >= W || y >= H) break;
+                if (p.texelValid(x, y)) last = {x, y};
+            }
+            v.push_back(last);
+        }
+        v.push_back({W / 2, H / 2});
+        v.push_back({W / 2 - 1, H / 2 - 1});
+        break;
+    }
+    unsigned s = 12345;
+    for (int k = 0; k < 16; ++k) {
+        s = s * 1103515245u + 12345u;
+        const int x = int((s >> 8) % unsigned(W));
+        s = s * 1103515245u + 12345u;
+        const int y = int((s >> 8) % unsigned(H));
+        if (p.texelValid(x, y)) v.push_back({x, y});
+    }
+    return v;
+}
+
+} // namespace
+
+TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
+    // Bounds: the worst measured over these positions (both paths agree to the printed digits),
+    // about 1.25× for margin. Measured (docs/reliability.md, issue 6), before → after the
+    // footprint's sample counts from its extent in source pixels and the source texel's size
+    // read inside its chart: sphere 96² 332 % → 22.5 %, cube 96² 1200 % → 42.9 %, cube 48²
+    // 1200 % → 52.8 %, latlong 64 11.1 % → 11.1 %, cube → latlong 605 % → 23.3 %, sphere →
+    // latlong 228 % → 36.4 %. What is left is not the sampling density: at the latlong's pole
+    // rows (43–53 % into a cube, 11 % into a latlong) the reconstruction reads across the pole
+    // where the rows' solid angles differ 3:1, elsewhere (15–27 %) bicubic sub-samples clamp a
+    // lone texel's negative lobes to 0 (adding their flux), and a sphere map's rim texels (36 %)
+    // are read across the rim as whole texels though only part of them is on the disc.
+    const std::vector<Pair> pairs = {
+        {Layout::LatLong, 128, Layout::Sphere, 96, 0.28},     // latlong 256×128 → sphere 96²
+        {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.54},  // → cube of 96² faces
+        {Layout::LatLong, 128, Layout::CubeStrip, 48, 0.66},  // → cube of 48² faces
+        {Layout::LatLong, 128, Layout::LatLong, 64, 0.14},    // → latlong 128×64
+        {Layout::CubeStrip, 64, Layout::LatLong, 64, 0.29},   // cube 64² faces → latlong 128×64
+        {Layout::Sphere, 192, Layout::LatLong, 64, 0.46},     // sphere 192² → latlong 128×64
+    };
+    double worstAll = 0;
+    for (const Pair& pr : pairs) {
+        const glm::ivec2 ss = layoutSizeFor(pr.from, pr.fromN), ds = layoutSizeFor(pr.to, pr.toN);
+        auto src = makeProjection(pr.from, ss.x, ss.y);
+        auto dst = makeProjection(pr.to, ds.x, ds.y);
+        ASSERT_TRUE(src.ok() && dst.ok());
+        for (bool exact : {false, true}) {
+            double worst = 0;
+            glm::ivec2 worstAt(0);
+            int n = 0;
+            for (const glm::ivec2 q : positions(**src)) {
+                if (!(**src).texelValid(q.x, q.y)) continue;
+                Image img(ss.x, ss.y, 3, 0.0f);
+                for (int c = 0; c < 3; ++c) img.at(q.x, q.y)[c] = 1e30f;
+                ResampleOptions ro;
+                ro.filter = Filter::Area;
+                ro.exact = exact;
+                auto r = resample(img, **src, **dst, ro);
+                ASSERT_TRUE(r.ok()) << r.message();
+                for (float v : r->pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0);
+                const double in = 1e30 * (**src).texelSolidAngle(q.x, q.y), out = flux(*r, **dst);
+                const double err = std::abs(out / in - 1);
+                if (err > worst) worst = err, worstAt = q;
+                ++n;
+            }
+            std::printf("lone texel %s %d → %s %d, %s: %d positions, worst flux error %.3g at (%d, %d)\n",
+                        std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
+                        exact ? "exact" : "batch", n, worst, worstAt.x, worstAt.y);
+            worstAll = std::max(worstAll, worst);
+            EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " " << pr.fromN << " → " << layoutName(pr.to) << " "
+                                       << pr.toN << (exact ? " exact" : " batch") << ": worst at (" << worstAt.x << ", "
+                                       << worstAt.y << ")";
+            EXPECT_GT(n, 20);  // the positions are on the map
+        }
+    }
+    std::printf("lone texel: worst flux error %.3g\n", worstAll);
+}
