@@ -1,6 +1,8 @@
-// The area filter keeps a lone source texel's flux (issue 6): one texel of 1e30 on a black map,
-// smaller than an output texel, at many places (the latlong's poles and seam, cube edges and
-// corners, the sphere map's rim), through both paths (the batch path and ResampleOptions::exact).
+// The area filter keeps a lone source texel's flux (issue 6): one texel of 1e30 on a black map at
+// many places (the latlong's poles and seam, cube edges and corners, the sphere map's rim),
+// through both paths (the batch path and ResampleOptions::exact). The source texel is smaller
+// than an output texel except into the cube of 96² faces (0.0245 rad against at most 0.016),
+// kept because the issue measured it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,7 +89,8 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // latlong 228 % → 36.4 %. What is left is not the sampling density: at the latlong's pole
     // rows (43–53 % into a cube, 11 % into a latlong) the reconstruction reads across the pole
     // where the rows' solid angles differ 3:1, elsewhere (15–27 %) bicubic sub-samples clamp a
-    // lone texel's negative lobes to 0 (adding their flux), and a sphere map's rim texels (36 %)
+    // lone texel's negative lobes to 0 (adding their flux: Catmull–Rom's lobes hold ~18 % of its
+    // mass in 2-D), and a sphere map's rim texels (36 %)
     // are read across the rim as whole texels though only part of them is on the disc.
     const std::vector<Pair> pairs = {
         {Layout::LatLong, 128, Layout::Sphere, 96, 0.28},     // latlong 256×128 → sphere 96²
