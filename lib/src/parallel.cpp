@@ -5,9 +5,32 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 namespace sphmap {
+
+namespace {
+
+// One arena per thread count, made on first use and kept: a new arena per call made its worker
+// join late under load (perf on a loaded 2-core machine: the second thread got 3-4 % of the
+// tiles of a 60 ms resample; with a kept arena 50 %). Never destroyed (no exit-order questions
+// with TBB's own teardown); reachable from a static, so not a leak to LSan.
+tbb::task_arena& arenaFor(int threads) {
+    static std::mutex mutex;
+    static auto* arenas = new std::map<int, std::unique_ptr<tbb::task_arena>>;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& arena = (*arenas)[threads];
+    if (!arena) {
+        arena = std::make_unique<tbb::task_arena>(threads);
+        arena->initialize();
+    }
+    return *arena;
+}
+
+} // namespace
 
 int defaultThreadCount() { return std::max(1, int(std::thread::hardware_concurrency())); }
 
@@ -20,8 +43,7 @@ void parallelFor(int count, int minChunk, int threads, const std::function<void(
         for (int c = 0; c < chunks; ++c) body(c * minChunk, std::min(count, (c + 1) * minChunk));
         return;
     }
-    tbb::task_arena arena(nThreads);
-    arena.execute([&] {
+    arenaFor(nThreads).execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 1), [&](const tbb::blocked_range<int>& r) {
             for (int c = r.begin(); c < r.end(); ++c) body(c * minChunk, std::min(count, (c + 1) * minChunk));
         }, tbb::simple_partitioner());
