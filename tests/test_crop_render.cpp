@@ -100,21 +100,24 @@ DirErrors latlongDirectionErrors(const Image& render, const MirrorBallPhoto& bal
 }
 
 TEST(CropRender, DetectsTheSilhouette) {
+    const double R = 256.0 * std::tan(std::asin(0.2)) / std::tan(15 * kDeg);  // 195.02 px
     for (const char* name : {"venice_persp_povray.exr", "kerner_persp_povray.exr"}) {
         auto in = readImage(kShared + name);
         ASSERT_TRUE(in.ok()) << in.message();
         auto det = detectBall(in->image);
         ASSERT_TRUE(det.ok()) << det.message();
         const double dc = glm::length(det->outline.center - Vec2(256, 256));
-        const double dr = det->outline.meanRadius() - 195.0;
+        const double dr = det->outline.meanRadius() - R;
         std::printf("%s: centre (%.3f, %.3f) off by %.3f px, radius %.3f (%+.3f px), confidence %.2f\n", name,
                     det->outline.center.x, det->outline.center.y, dc, det->outline.meanRadius(), dr, det->confidence);
         EXPECT_GT(det->confidence, 0.8);
-        // The target is 0.1 px. With the rim model (docs/crop.md) measured 0.085 and
-        // 0.14 px on the centre, 0.19 and 0.29 px inside on the radius (before it: 0.17–0.39 and
-        // 0.36–0.50). These bounds are the measured figures plus ~0.1 px, not the target.
-        EXPECT_LT(dc, 0.3);
-        EXPECT_LT(std::abs(dr), 0.4);
+        // The target is 0.1 px. With the rim model's circle through the 0.6-quantile of
+        // its edge points (docs/crop.md) measured 0.064 and 0.088 px on the centre, 0.071 and
+        // 0.100 px short on the radius (the median-like fit before: 0.14 / 0.085 px, 0.31 /
+        // 0.21 px short). The quantile was chosen on these two renders, and the centre moves by
+        // ±0.05 px with it: the bounds are the measured figures plus ~50 %, not the target.
+        EXPECT_LT(dc, 0.15);
+        EXPECT_LT(std::abs(dr), 0.15);
     }
 }
 
@@ -131,7 +134,8 @@ TEST(CropRender, DetectsTheSilhouetteOfASmoothEnvironmentToATenthOfAPixel) {
     std::printf("direction render: centre off %.3f px, radius %+.3f px, rim blur %.2f px, confidence %.2f\n", dc, dr,
                 det->rimBlurPx, det->confidence);
     EXPECT_GT(det->confidence, 0.8);
-    // Measured 0.007 px and +0.021 px; the bound is the target.
+    // Measured 0.007 px and +0.033 px (+0.021 px before the quantile fit); the bound is the
+    // issue's target.
     EXPECT_LT(dc, 0.1);
     EXPECT_LT(std::abs(dr), 0.1);
 }
@@ -160,8 +164,8 @@ TEST(CropRender, RimModelOnSyntheticEdges) {
         ASSERT_TRUE(det.ok()) << det.message();
         const double dc = glm::length(det->outline.center - c), dr = det->outline.meanRadius() - R;
         std::printf("synthetic %s: centre off %.3f px, radius %+.3f px\n", kind == 0 ? "step" : "√ rim", dc, dr);
-        // Measured: step 0.003 px / +0.084 px (the model blurs with a Gaussian, the pixel is a
-        // box), √ rim 0.002 px / +0.011 px. Bounds: the 0.1 px on the centre, and on the
+        // Measured: step 0.005 px / +0.091 px (the model blurs with a Gaussian, the pixel is a
+        // box; +0.084 px before the quantile fit), √ rim 0.005 px / +0.017 px (+0.011). Bounds: the 0.1 px on the centre, and on the
         // radius 0.12 px for the step (measured + 50 %), 0.05 px for the rim.
         EXPECT_LT(dc, 0.1);
         EXPECT_LT(std::abs(dr), kind == 0 ? 0.12 : 0.05);
@@ -237,11 +241,12 @@ TEST(CropRender, LatlongDirectionErrorsWithTheDetectedCircle) {
     const DirErrors e = latlongDirectionErrors(in->image, ball, Filter::Area, 306);
     std::printf("latlong, detected circle (r %.3f): median %.4f°  p95 %.4f°\n", det->outline.meanRadius(), e.medianDeg,
                 e.p95Deg);
-    // Not the targets (they need the circle within 0.1 px); these bounds hold what the
-    // detected circle gives, measured 0.20° median, 0.62° p95 (radius 0.29 px short): a radius
-    // δρ short moves θ by 2ρ/sqrt(1−ρ²)·δρ, 0.3° at ρ = 0.9 for 0.3 px. Bounds: measured + ~50 %.
-    EXPECT_LT(e.medianDeg, 0.3);
-    EXPECT_LT(e.p95Deg, 1.0);
+    // The targets are 0.1° median and 0.3° p95. Measured 0.051° / 0.170° (radius 0.07 px
+    // short; before the quantile fit 0.20° / 0.62° with the radius 0.31 px short): a radius δρ
+    // short moves θ by 2ρ/sqrt(1−ρ²)·δρ, 0.3° at ρ = 0.9 for 0.3 px. The bounds are the targets
+    // (measured + 60–75 %).
+    EXPECT_LT(e.medianDeg, 0.1);
+    EXPECT_LT(e.p95Deg, 0.3);
 }
 
 TEST(CropRender, OffAxisBallThroughTheEllipse) {

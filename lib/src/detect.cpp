@@ -217,6 +217,64 @@ std::optional<BallOutline> robustCircle(const std::vector<Vec2>& pts, BallOutlin
     return BallOutline::circle(Vec2(cx, cy), r);
 }
 
+// The circle of the τ-quantile of the signed distances (outward positive): least absolute
+// deviations weighted τ outside and 1 − τ inside (IRLS on the geometric distances, started from
+// `start`). Points more than `cut` from the start carry no weight. Used for the rim model's edge
+// points, whose errors are mostly inward (docs/crop.md): τ above ½ leans on the outer ones.
+std::optional<BallOutline> quantileCircle(const std::vector<Vec2>& pts, const BallOutline& start, double tau, double cut) {
+    if (pts.size() < 3) return std::nullopt;
+    double cx = start.center.x, cy = start.center.y, r = start.meanRadius();
+    std::vector<char> use(pts.size(), 0);
+    size_t used = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+        if (std::abs(std::hypot(pts[i].x - cx, pts[i].y - cy) - r) <= cut) use[i] = 1, ++used;
+    if (used < 3) return std::nullopt;
+    constexpr double kFloor = 0.02;  // px: |residual| below this counts as this (the IRLS weight stays finite)
+    for (int it = 0; it < 50; ++it) {
+        double A[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, b[3] = {0, 0, 0};
+        for (size_t i = 0; i < pts.size(); ++i) {
+            if (!use[i]) continue;
+            const double dx = pts[i].x - cx, dy = pts[i].y - cy, dist = std::hypot(dx, dy);
+            if (dist <= 0) continue;
+            const double res = dist - r;
+            const double w = (res > 0 ? tau : 1 - tau) / std::max(kFloor, std::abs(res));
+            const double J[3] = {-dx / dist, -dy / dist, -1.0};
+            for (int a = 0; a < 3; ++a) {
+                b[a] -= w * J[a] * res;
+                for (int c = 0; c < 3; ++c) A[a][c] += w * J[a] * J[c];
+            }
+        }
+        // Gaussian elimination with partial pivoting on the 3×3 normal equations.
+        double M[3][4];
+        for (int a = 0; a < 3; ++a) {
+            for (int c = 0; c < 3; ++c) M[a][c] = A[a][c];
+            M[a][3] = b[a];
+        }
+        for (int k = 0; k < 3; ++k) {
+            int piv = k;
+            for (int a = k + 1; a < 3; ++a) if (std::abs(M[a][k]) > std::abs(M[piv][k])) piv = a;
+            if (!(std::abs(M[piv][k]) > 1e-300)) return std::nullopt;
+            if (piv != k) for (int c = 0; c < 4; ++c) std::swap(M[k][c], M[piv][c]);
+            for (int a = k + 1; a < 3; ++a) {
+                const double f = M[a][k] / M[k][k];
+                for (int c = k; c < 4; ++c) M[a][c] -= f * M[k][c];
+            }
+        }
+        double x[3];
+        for (int a = 2; a >= 0; --a) {
+            double sum = M[a][3];
+            for (int c = a + 1; c < 3; ++c) sum -= M[a][c] * x[c];
+            x[a] = sum / M[a][a];
+        }
+        cx += x[0];
+        cy += x[1];
+        r += x[2];
+        if (!(r > 0) || !std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(r)) return std::nullopt;
+        if (std::abs(x[0]) + std::abs(x[1]) + std::abs(x[2]) < 1e-6) break;
+    }
+    return BallOutline::circle(Vec2(cx, cy), r);
+}
+
 // Approximate orthogonal distance of p to an ellipse: the radial excess scaled by the local
 // radius.
 double ellipseResidual(const BallOutline& o, const Vec2& p) {
@@ -420,6 +478,12 @@ struct RimProfile {
 
 constexpr double kRimHalfWidth = 6.0;   // px each side of the outline read for the rim model
 constexpr double kRimScan = 1.5;        // px each side of the outline where the edge is looked for
+// The quantile of the rim points' distances the circle follows. Chosen on the 512² Venice and
+// Kerner renders (docs/crop.md): the robust, median-like fit left the radius 0.2–0.3 px short,
+// 0.55 leaves it 0.13–0.15 px short, 0.6 brings centre and radius within 0.1 px, 0.65–0.8 move
+// the centre 0.13–0.24 px off. Where the errors are symmetric it costs little (the direction
+// render: +0.01 px on the radius).
+constexpr double kRimQuantile = 0.6;
 
 std::optional<RimProfile> rimProfile(const Gray& g, const Vec2& c, const Vec2& u, double e0) {
     const Vec2 t(-u.y, u.x);
@@ -729,6 +793,10 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             std::vector<double> res;
             auto o = options.ellipse ? robustEllipse(got, cur, 0.05, &res) : robustCircle(got, cur, 0.05, &res);
             if (!o) break;
+            // The rim's errors are inward (the reflection just inside the rim can look like the
+            // background for a while, never the other way): lean on the outer points.
+            if (!options.ellipse)
+                if (auto q = quantileCircle(got, *o, kRimQuantile, kRimScan)) o = q;
             if (glm::length(o->center - fine.outline.center) > tol || std::abs(o->meanRadius() - fine.outline.meanRadius()) > tol) break;
             cur = *o;
             used = true;
