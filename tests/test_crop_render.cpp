@@ -270,11 +270,11 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
                 ell->outline.center.x, ell->outline.center.y, ell->outline.semiMajor, ell->outline.semiMinor, ell->confidence,
                 circ->outline.meanRadius());
     EXPECT_GT(ell->confidence, 0.8);
-    // Measured 0.045 px on the centre, 0.07 / 0.13 px short on the axes (this render's
-    // environment beside the rim is smoother than on the axis); bounds measured + ~0.15 px.
-    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.2);
-    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.25);
-    EXPECT_NEAR(ell->outline.semiMinor, trueOutline.semiMinor, 0.3);
+    // Measured 0.05 px on the centre, 0.01 / 0.05 px short on the axes (0.045 px, 0.07 / 0.13 px
+    // before the axes were grown by the rim points' 0.6-quantile). Bounds: the 0.1 px.
+    EXPECT_LT(glm::length(ell->outline.center - trueOutline.center), 0.1);
+    EXPECT_NEAR(ell->outline.semiMajor, trueOutline.semiMajor, 0.1);
+    EXPECT_NEAR(ell->outline.semiMinor, trueOutline.semiMinor, 0.1);
     const auto coneE = coneFromOutline(ell->outline, cam), coneC = coneFromOutline(circ->outline, cam);
     ASSERT_TRUE(coneE && coneC);
     std::printf("  cone: true axis off %.3f°, k %.4f; from ellipse off %.3f° k %.4f; from circle off %.3f° k %.4f\n",
@@ -292,10 +292,11 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
     // The exact model with the true cone meets the targets off the axis too.
     EXPECT_LT(et.medianDeg, 0.1);
     EXPECT_LT(et.p95Deg, 0.3);
-    // The detected ellipse meets the targets here: measured 0.084° median, 0.266° p95.
+    // The detected ellipse meets the targets here: measured 0.067° median, 0.151° p95
+    // (0.084°, 0.266° before the quantile).
     EXPECT_LT(ee.medianDeg, 0.1);
     EXPECT_LT(ee.p95Deg, 0.3);
-    // The cone from the ellipse beats the cone from a circle (measured 0.08° vs 1.41° median).
+    // The cone from the ellipse beats the cone from a circle (measured 0.067° vs 1.17° median).
     EXPECT_LT(ee.medianDeg, ec.medianDeg);
     EXPECT_LT(eo2.medianDeg, 20.0);
     EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);

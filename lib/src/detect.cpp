@@ -795,8 +795,21 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             if (!o) break;
             // The rim's errors are inward (the reflection just inside the rim can look like the
             // background for a while, never the other way): lean on the outer points.
-            if (!options.ellipse)
+            if (!options.ellipse) {
                 if (auto q = quantileCircle(got, *o, kRimQuantile, kRimScan)) o = q;
+            } else {
+                // An ellipse: its axes grown by the same quantile of the distances (the centre
+                // and shape stay the robust fit's).
+                std::vector<double> d;
+                for (const auto& p : got)
+                    if (const double e = ellipseResidual(*o, p); std::abs(e) <= kRimScan) d.push_back(e);
+                if (d.size() >= 6) {
+                    std::sort(d.begin(), d.end());
+                    const double q = d[std::min(d.size() - 1, size_t(kRimQuantile * double(d.size())))];
+                    o->semiMajor += q;
+                    o->semiMinor += q;
+                }
+            }
             if (glm::length(o->center - fine.outline.center) > tol || std::abs(o->meanRadius() - fine.outline.meanRadius()) > tol) break;
             cur = *o;
             used = true;
