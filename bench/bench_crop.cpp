@@ -102,8 +102,9 @@ void renderErrors(int threads) {
         std::printf("render: %s\n", det.message().c_str());
         return;
     }
-    std::printf("render 512², R = 195 px: detected centre off %.3f px, radius off %+.3f px (%.3f s)\n",
-                glm::length(det->outline.center - Vec2(256, 256)), det->outline.meanRadius() - 195.0, detS);
+    const double trueR = 256.0 * std::tan(std::asin(0.2)) / std::tan(15 * kDeg);  // 195.02 px
+    std::printf("render 512², R = %.2f px: detected centre off %.3f px, radius off %+.3f px (%.3f s)\n", trueR,
+                glm::length(det->outline.center - Vec2(256, 256)), det->outline.meanRadius() - trueR, detS);
     struct Case {
         const char* what;
         MirrorBallPhoto ball;

@@ -101,23 +101,31 @@ DirErrors latlongDirectionErrors(const Image& render, const MirrorBallPhoto& bal
 
 TEST(CropRender, DetectsTheSilhouette) {
     const double R = 256.0 * std::tan(std::asin(0.2)) / std::tan(15 * kDeg);  // 195.02 px
-    for (const char* name : {"venice_persp_povray.exr", "kerner_persp_povray.exr"}) {
-        auto in = readImage(kShared + name);
+    // The target is 0.1 px. With the rim model's circle through the 0.6-quantile of its
+    // edge points (docs/crop.md) measured on the EXR renders 0.064 and 0.088 px on the centre,
+    // 0.071 and 0.100 px short on the radius (the median-like fit before: 0.14 / 0.085 px, 0.31 /
+    // 0.21 px short); on the sRGB JPEG views of Venice (data/renders, the same camera and ball,
+    // seen from the front and from 90° round) 0.10 and 0.22 px, 0.02 and 0.11 px short. The
+    // quantile was chosen on the two EXR renders and the centre moves by ±0.05 px with it: the
+    // bounds are the measured figures plus ~50 %, not the target.
+    struct Case {
+        std::string path;
+        double maxCentre, maxRadius;
+    };
+    for (const Case& c : {Case{kShared + "venice_persp_povray.exr", 0.15, 0.15}, Case{kShared + "kerner_persp_povray.exr", 0.15, 0.15},
+                          Case{kOwn + "venice_view0_fov30.jpg", 0.15, 0.1}, Case{kOwn + "venice_view90_fov30.jpg", 0.33, 0.17}}) {
+        auto in = readImage(c.path);
         ASSERT_TRUE(in.ok()) << in.message();
         auto det = detectBall(in->image);
         ASSERT_TRUE(det.ok()) << det.message();
         const double dc = glm::length(det->outline.center - Vec2(256, 256));
         const double dr = det->outline.meanRadius() - R;
-        std::printf("%s: centre (%.3f, %.3f) off by %.3f px, radius %.3f (%+.3f px), confidence %.2f\n", name,
-                    det->outline.center.x, det->outline.center.y, dc, det->outline.meanRadius(), dr, det->confidence);
+        std::printf("%s: centre (%.3f, %.3f) off by %.3f px, radius %.3f (%+.3f px), confidence %.2f\n",
+                    c.path.substr(c.path.rfind('/') + 1).c_str(), det->outline.center.x, det->outline.center.y, dc,
+                    det->outline.meanRadius(), dr, det->confidence);
         EXPECT_GT(det->confidence, 0.8);
-        // The target is 0.1 px. With the rim model's circle through the 0.6-quantile of
-        // its edge points (docs/crop.md) measured 0.064 and 0.088 px on the centre, 0.071 and
-        // 0.100 px short on the radius (the median-like fit before: 0.14 / 0.085 px, 0.31 /
-        // 0.21 px short). The quantile was chosen on these two renders, and the centre moves by
-        // ±0.05 px with it: the bounds are the measured figures plus ~50 %, not the target.
-        EXPECT_LT(dc, 0.15);
-        EXPECT_LT(std::abs(dr), 0.15);
+        EXPECT_LT(dc, c.maxCentre);
+        EXPECT_LT(std::abs(dr), c.maxRadius);
     }
 }
 

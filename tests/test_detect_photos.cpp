@@ -88,9 +88,9 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
     // movie, archviz, tisch); store and security_camera (dome mirrors whose mount has a second
     // concentric edge 5–7 % outside the mirror's) are now flagged unsure (0.45) with mouth,
     // postbank, store_hardware and store_yodobashi; ladle (a bowl whose visible edge lies
-    // 28–46 px inside the measured box on either side) is still wrong with confidence 1. These
-    // bounds hold the measured state so that a regression shows; raise them as detection
-    // improves.
+    // 28–46 px inside the measured box on either side) is still wrong with confidence 1. The
+    // same with the rim model's quantile circle (the diameters move by 0.5–2 px). These bounds
+    // hold the measured state so that a regression shows; raise them as detection improves.
     EXPECT_GE(agree, 8);
     EXPECT_LE(confidentWrong, 1);
 }
