@@ -481,7 +481,7 @@ constexpr double kRimScan = 1.5;        // px each side of the outline where the
 // The quantile of the rim points' distances the circle follows. Chosen on the 512² Venice and
 // Kerner renders (docs/crop.md): the robust, median-like fit left the radius 0.2–0.3 px short,
 // 0.55 leaves it 0.13–0.15 px short, 0.6 brings centre and radius within 0.1 px, 0.65–0.8 move
-// the centre 0.13–0.24 px off. Where the errors are symmetric it costs little (the direction
+// Kerner's centre 0.13–0.24 px off. Where the errors are symmetric it costs little (the direction
 // render: +0.01 px on the radius).
 constexpr double kRimQuantile = 0.6;
 
