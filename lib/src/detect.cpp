@@ -484,13 +484,10 @@ constexpr double kRimScan = 1.5;        // px each side of the outline where the
 // Kerner's centre 0.13–0.24 px off. Where the errors are symmetric it costs little (the direction
 // render: +0.01 px on the radius).
 constexpr double kRimQuantile = 0.6;
-// How far inside the outline the profiles reach for a circle's centre (docs/crop.md).
-constexpr double kRimInside = 3.0;
 
-// `inside`: how far inside the outline the profile reaches (px).
-std::optional<RimProfile> rimProfile(const Gray& g, const Vec2& c, const Vec2& u, double e0, double inside = kRimHalfWidth) {
+std::optional<RimProfile> rimProfile(const Gray& g, const Vec2& c, const Vec2& u, double e0) {
     const Vec2 t(-u.y, u.x);
-    const double lo = e0 - inside, hi = e0 + kRimHalfWidth;
+    const double lo = e0 - kRimHalfWidth, hi = e0 + kRimHalfWidth;
     if (lo < 2) return std::nullopt;
     const Vec2 a = c + lo * u, b = c + hi * u;
     if (!g.inside(a.x, a.y, 2.0) || !g.inside(b.x, b.y, 2.0)) return std::nullopt;
@@ -505,7 +502,7 @@ std::optional<RimProfile> rimProfile(const Gray& g, const Vec2& c, const Vec2& u
             const Vec2 d = Vec2(x + 0.5, y + 0.5) - c;
             if (std::abs(glm::dot(d, t)) > 1.5 || glm::dot(d, u) <= 0) continue;
             const double r = glm::length(d) - e0;
-            if (r > kRimHalfWidth || r < -inside) continue;
+            if (std::abs(r) > kRimHalfWidth) continue;
             pr.r.push_back(r);
             pr.v.push_back(g.at(x, y));
         }
@@ -757,14 +754,13 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     // does not move the ball).
     {
         BallOutline cur = fine.outline;
-        double inside = kRimHalfWidth;
         std::vector<std::optional<RimProfile>> profs(static_cast<size_t>(rays));
         const auto readProfiles = [&] {
             parallelFor(rays, 16, 0, [&](int i0, int i1) {
                 for (int i = i0; i < i1; ++i) {
                     const double phi = 2 * kPi * (i + 0.5) / rays;
                     const Vec2 u(std::cos(phi), std::sin(phi));
-                    profs[size_t(i)] = rimProfile(full, cur.center, u, glm::length(cur.pointAt(phi) - cur.center), inside);
+                    profs[size_t(i)] = rimProfile(full, cur.center, u, glm::length(cur.pointAt(phi) - cur.center));
                 }
             });
         };
@@ -776,12 +772,9 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
                 if (profs[size_t(i)]) total += rimEdge(*profs[size_t(i)], sg).rss;
             if (total < bestTotal) { bestTotal = total; bestSigma = sg; }
         }
-        // Two rounds from the derivative-peak outline with the profiles reaching `inside` px in.
-        const auto rounds = [&]() -> std::optional<BallOutline> {
-        cur = fine.outline;
         bool used = false;
         for (int round = 0; round < 2; ++round) {
-            if (round > 0 || inside != kRimHalfWidth) readProfiles();
+            if (round > 0) readProfiles();
             std::vector<Vec2> pts(static_cast<size_t>(rays));
             std::vector<char> have(static_cast<size_t>(rays), 0);
             parallelFor(rays, 16, 0, [&](int i0, int i1) {
@@ -821,18 +814,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             cur = *o;
             used = true;
         }
-        return used ? std::optional<BallOutline>(cur) : std::nullopt;
-        };
-        std::optional<BallOutline> rim = rounds();
-        // A circle's centre from profiles reaching only kRimInside px in: the content deeper
-        // inside pulls each ray's edge by its own amount, and the centre follows the asymmetry
-        // of those pulls around the rim; the radius needs the deeper profile to see the
-        // square-root law (docs/crop.md).
-        if (rim && !options.ellipse) {
-            inside = kRimInside;
-            if (const auto shallow = rounds()) rim = BallOutline::circle(shallow->center, rim->meanRadius());
-        }
-        if (rim) det.outline = *rim;
+        if (used) det.outline = cur;
         det.rimBlurPx = bestSigma;
     }
     det.edges = std::move(fine.edges);
