@@ -1,10 +1,20 @@
 // bench_convert: time against error for every filter at two sizes, latlong → sphere map, with
 // OpenCV's cv::remap on precomputed maps as the baseline in the same process.
 //
-//   bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] [--csv out.csv]
+//   bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] [--threads 1,2]
+//                 [--random] [--rotate] [--csv out.csv]
 //
 // --large: only the 4096×2048 → 2048² case; --filters: a subset (nearest, bilinear, bicubic, area);
-// --no-cv: skip the cv::remap baseline (for profiling the library alone).
+// --no-cv: skip the cv::remap baseline (for profiling the library alone); --threads: the thread
+// counts to time (default 1,2); --random: a source of independent uniform random texels instead
+// of the analytic environment (no error is computed then: the column says nan);
+// --rotate: sphmap with a rotation (yaw 37°, pitch −21°, roll 12°; cv::remap's maps then include
+// it, so it costs cv::remap nothing; the error column then compares with the unrotated truth:
+// ignore it).
+//
+// Each case is timed `repeats` times; the table gives the best wall time and the best process
+// CPU time (CLOCK_PROCESS_CPUTIME_ID, all threads together: steadier than wall time on a loaded
+// machine for one thread; for two threads the wall time is what counts).
 //
 // The source is an analytic environment (a constant and a dozen spherical Gaussians) rendered
 // texel-averaged into the latlong; the error is against the same environment rendered
@@ -13,10 +23,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,13 +42,25 @@ using namespace sphmap;
 
 namespace {
 
+double cpuSeconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+struct Timing {
+    double wall = 1e300, cpu = 1e300;  // the best of the repeats, each
+};
+
 template <class F>
-double bestSeconds(int repeats, F&& f) {
-    double best = 1e300;
+Timing bestSeconds(int repeats, F&& f) {
+    Timing best;
     for (int i = 0; i < repeats; ++i) {
+        const double c0 = cpuSeconds();
         const auto t0 = std::chrono::steady_clock::now();
         f();
-        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        best.wall = std::min(best.wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        best.cpu = std::min(best.cpu, cpuSeconds() - c0);
     }
     return best;
 }
@@ -43,24 +68,40 @@ double bestSeconds(int repeats, F&& f) {
 struct Row {
     std::string what;
     int srcW, srcH, dstN, threads;
-    double seconds, relRmse, frontRmse;
+    Timing t;
+    double relRmse, frontRmse;
 };
 
 } // namespace
 
 int main(int argc, char** argv) {
-    bool quick = false, large = false, withCv = true;
+    bool quick = false, large = false, withCv = true, random = false, rotate = false;
+    std::vector<int> threadCounts = {1, 2};
     int repeats = 0;
     std::vector<Filter> filters = {Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Area};
     std::string csv = "bench_convert.csv";
     const auto usage = [] {
-        std::fprintf(stderr, "usage: bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] [--csv out.csv]\n");
+        std::fprintf(stderr, "usage: bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] "
+                             "[--threads 1,2] [--random] [--rotate] [--csv out.csv]\n");
         return 2;
     };
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--quick")) quick = true;
         else if (!std::strcmp(argv[i], "--large")) large = true;
         else if (!std::strcmp(argv[i], "--no-cv")) withCv = false;
+        else if (!std::strcmp(argv[i], "--random")) random = true;
+        else if (!std::strcmp(argv[i], "--rotate")) rotate = true;
+        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+            threadCounts.clear();
+            std::string list = argv[++i];
+            for (size_t a = 0; a <= list.size();) {
+                const size_t b = std::min(list.find(',', a), list.size());
+                const int t = std::atoi(list.substr(a, b - a).c_str());
+                if (t < 1 || t > 256) return usage();
+                threadCounts.push_back(t);
+                a = b + 1;
+            }
+        }
         else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) {
             repeats = std::atoi(argv[++i]);
             if (repeats < 1 || repeats > 1000) return usage();
@@ -83,21 +124,35 @@ int main(int argc, char** argv) {
     else if (large) sizes = {{4096, 2048}};
     if (repeats == 0) repeats = quick ? 1 : 3;
     const int hw = int(std::thread::hardware_concurrency());
-    std::printf("bench_convert: latlong → sphere map, %d hardware threads, best of %d runs\n", hw, repeats);
-    std::printf("%-22s %11s %9s %8s %11s %10s %11s\n", "method", "latlong", "sphere", "threads", "time ms", "ns/px", "rel RMSE");
+    const Mat3 R = rotate ? rotationFromYawPitchRoll(37, -21, 12) : Mat3(1.0);
+    std::printf("bench_convert: latlong → sphere map, %d hardware threads, best of %d runs%s%s\n", hw, repeats,
+                random ? ", random source" : "", rotate ? ", rotated" : "");
+    std::printf("%-22s %11s %9s %8s %11s %11s %10s %11s\n", "method", "latlong", "sphere", "threads", "wall ms", "cpu ms", "ns/px",
+                "rel RMSE");
     std::vector<Row> rows;
     for (auto [w, h] : sizes) {
         const int n = h;
         auto src = std::move(makeProjection(Layout::LatLong, w, h).value());
         auto dst = std::move(makeProjection(Layout::Sphere, n, n).value());
-        const Image srcImg = renderAnalytic(env, *src, 2);
-        const Image truth = renderAnalytic(env, *dst, 2);
+        // A random source has no truth to compare with (the error column is then empty).
+        Image srcImg, truth;
+        if (random) {
+            srcImg = Image(w, h, 3);
+            std::mt19937 rng(3);
+            std::uniform_real_distribution<float> u(0, 1);
+            for (float& v : srcImg.pixels) v = u(rng);
+        } else {
+            srcImg = renderAnalytic(env, *src, 2);
+            truth = renderAnalytic(env, *dst, 2);
+        }
         const double px = double(n) * n;
-        const auto report = [&](const std::string& what, int threads, double s, const Image& out) {
-            const CompareResult e = compareSameLayout(out, truth, *dst);
-            rows.push_back({what, w, h, n, threads, s, e.all.relRmse, e.front.relRmse});
-            std::printf("%-22s %5d×%-5d %4d² %8d %11.1f %10.1f %11.3g\n", what.c_str(), w, h, n, threads, s * 1e3, s * 1e9 / px,
-                        e.all.relRmse);
+        const auto report = [&](const std::string& what, int threads, Timing t, const Image& out) {
+            CompareResult e;
+            e.all.relRmse = e.front.relRmse = std::nan("");
+            if (!random) e = compareSameLayout(out, truth, *dst);
+            rows.push_back({what, w, h, n, threads, t, e.all.relRmse, e.front.relRmse});
+            std::printf("%-22s %5d×%-5d %4d² %8d %11.1f %11.1f %10.1f %11.3g\n", what.c_str(), w, h, n, threads, t.wall * 1e3,
+                        t.cpu * 1e3, t.wall * 1e9 / px, e.all.relRmse);
             std::fflush(stdout);
         };
         // Baseline: cv::remap with maps computed beforehand (their computation is not timed).
@@ -106,7 +161,7 @@ int main(int argc, char** argv) {
             for (int x = 0; x < n; ++x) {
                 float mx = -1, my = -1;
                 if (auto d = dst->pixelToDir({x + 0.5, y + 0.5}))
-                    if (auto p = src->dirToPixel(*d)) {
+                    if (auto p = src->dirToPixel(R * *d)) {
                         mx = float(p->x - 0.5);
                         my = float(p->y - 0.5);
                     }
@@ -114,11 +169,11 @@ int main(int argc, char** argv) {
                 mapY.at<float>(y, x) = my;
             }
         const cv::Mat cvSrc(h, w, CV_32FC3, const_cast<float*>(srcImg.pixels.data()));
-        for (int threads : {1, 2}) {
+        for (int threads : threadCounts) {
             if (!withCv) break;
             cv::setNumThreads(threads);
             cv::Mat cvDst;
-            const double s = bestSeconds(repeats, [&] { cv::remap(cvSrc, cvDst, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_WRAP); });
+            const Timing s = bestSeconds(repeats, [&] { cv::remap(cvSrc, cvDst, mapX, mapY, cv::INTER_LINEAR, cv::BORDER_WRAP); });
             Image out(n, n, 3);
             std::memcpy(out.pixels.data(), cvDst.ptr<float>(), out.pixels.size() * sizeof(float));
             for (int y = 0; y < n; ++y)
@@ -128,11 +183,11 @@ int main(int argc, char** argv) {
         }
         cv::setNumThreads(-1);
         for (Filter f : filters) {
-            for (int threads : {1, 2}) {
+            for (int threads : threadCounts) {
                 // resampleInto reuses the output's storage across repeats, as cv::remap reuses cvDst.
                 Image out;
-                const double s = bestSeconds(repeats, [&] {
-                    if (!resampleInto(out, srcImg, *src, *dst, ResampleOptions{.filter = f, .threads = threads}))
+                const Timing s = bestSeconds(repeats, [&] {
+                    if (!resampleInto(out, srcImg, *src, *dst, ResampleOptions{.filter = f, .sourceFromDest = R, .threads = threads}))
                         std::abort();
                 });
                 report("sphmap " + std::string(filterName(f)), threads, s, out);
@@ -140,10 +195,10 @@ int main(int argc, char** argv) {
         }
     }
     if (FILE* fcsv = std::fopen(csv.c_str(), "w")) {
-        std::fprintf(fcsv, "method,src_w,src_h,dst_n,threads,seconds,ns_per_px,rel_rmse,front_rel_rmse\n");
+        std::fprintf(fcsv, "method,src_w,src_h,dst_n,threads,seconds,cpu_seconds,ns_per_px,rel_rmse,front_rel_rmse\n");
         for (const Row& r : rows)
-            std::fprintf(fcsv, "%s,%d,%d,%d,%d,%.6f,%.2f,%.6g,%.6g\n", r.what.c_str(), r.srcW, r.srcH, r.dstN, r.threads, r.seconds,
-                         r.seconds * 1e9 / (double(r.dstN) * r.dstN), r.relRmse, r.frontRmse);
+            std::fprintf(fcsv, "%s,%d,%d,%d,%d,%.6f,%.6f,%.2f,%.6g,%.6g\n", r.what.c_str(), r.srcW, r.srcH, r.dstN, r.threads, r.t.wall,
+                         r.t.cpu, r.t.wall * 1e9 / (double(r.dstN) * r.dstN), r.relRmse, r.frontRmse);
         std::fclose(fcsv);
         std::printf("wrote %s\n", csv.c_str());
     }
