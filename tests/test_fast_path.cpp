@@ -108,6 +108,72 @@ void checkPositions(bool avx2) {
 TEST(FastPath, PositionsAgreeWithTheExactPathAvx2) { checkPositions(true); }
 TEST(FastPath, PositionsAgreeWithTheExactPathPortable) { checkPositions(false); }
 
+// The latlong's two regimes of dirsToPixelsWithin(1e-3 px), the point filters' call: float atan2
+// where fast::latlongFloatErrorPx(w, h) ≤ 1e-3 (4096 and 8192 wide: about 2.6e-4 and 5.2e-4 px),
+// doubles above it (32768 wide: the 1e-6 px bound of checkPositions). In the float regime the
+// angle error must stay below the stated kLatlongFloatAngleError (so the position bound holds at
+// every width that uses it), the positions below latlongFloatErrorPx and 1e-3 px, and the flags
+// must be exact for the positions written. Same directions as checkPositions.
+void checkLatlongRegimes(bool avx2) {
+    const bool on = fast::useAvx2(avx2);
+    const std::vector<Vec3> dirs = testDirections(100000);
+    const int n = int(dirs.size());
+    std::vector<double> dx(n), dy(n), dz(n), px(n), py(n);
+    std::vector<std::uint8_t> flags(n);
+    for (int i = 0; i < n; ++i) {
+        dx[i] = dirs[i].x;
+        dy[i] = dirs[i].y;
+        dz[i] = dirs[i].z;
+    }
+    constexpr double kPi = 3.14159265358979323846;
+    for (int w : {4096, 8192, 32768}) {
+        const int h = w / 2;
+        auto proj = std::move(makeProjection(Layout::LatLong, w, h).value());
+        const bool useFloat = fast::latlongFloatErrorPx(w, h) <= 1e-3;
+        EXPECT_EQ(useFloat, w <= 8192) << w;  // the regimes this test means to cover
+        proj->dirsToPixelsWithin(1e-3, n, dx.data(), dy.data(), dz.data(), px.data(), py.data(), flags.data());
+        double worstPx = 0, worstAngle = 0;
+        int interiorWrong = 0, flagWrong = 0;
+        for (int i = 0; i < n; ++i) {
+            const auto p = proj->dirToPixel(dirs[i]);
+            ASSERT_EQ(p.has_value(), flags[i] != 0) << w << " direction " << i;
+            double ex = std::abs(p->x - px[i]);
+            ex = std::min(ex, w - ex);  // the u seam: 0 ≡ W
+            const double ey = std::abs(p->y - py[i]);
+            worstPx = std::max(worstPx, std::max(ex, ey));
+            worstAngle = std::max(worstAngle, std::max(ex * 2 * kPi / w, ey * kPi / h));
+            // The flag must be the one of the position written (interior: the 2×2 neighbourhood
+            // floor(p − 0.5) + {0,1}² inside the image), except for the last two directions (the
+            // tiny and huge lengths, done by the exact method, which flags 1 only).
+            const double fx = px[i] - 0.5, fy = py[i] - 0.5;
+            const bool interior = fx >= 0 && fy >= 0 && fx < w - 1 && fy < h - 1;
+            if (i < n - 2) flagWrong += flags[i] != (interior ? 2 : 1);
+            else flagWrong += flags[i] != 1;
+            if (flags[i] == 2) {
+                const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+                for (int k = 0; k < 4; ++k)
+                    if (!proj->texelValid(x0 + (k & 1), y0 + (k >> 1))) ++interiorWrong;
+            }
+        }
+        std::printf("%s latlong %d×%d, %s: max position difference %.3g px, angle %.3g rad\n", on ? "avx2" : "portable", w, h,
+                    useFloat ? "float" : "double", worstPx, worstAngle);
+        if (useFloat) {
+            EXPECT_LE(worstAngle, fast::kLatlongFloatAngleError) << w;
+            EXPECT_LE(worstPx, fast::latlongFloatErrorPx(w, h)) << w;
+            EXPECT_LE(worstPx, 1e-3) << w;
+            EXPECT_GT(worstPx, 1e-6) << w << ": the float kernel is expected to be less exact than doubles";
+        } else {
+            EXPECT_LT(worstPx, 1e-6) << w;
+        }
+        EXPECT_EQ(flagWrong, 0) << w;
+        EXPECT_EQ(interiorWrong, 0) << w;
+    }
+    fast::useAvx2(true);
+}
+
+TEST(FastPath, LatlongFloatAndDoubleRegimesAvx2) { checkLatlongRegimes(true); }
+TEST(FastPath, LatlongFloatAndDoubleRegimesPortable) { checkLatlongRegimes(false); }
+
 // Directions: rowToDirs against pixelToDir on every row of odd and even sizes, at texel centres
 // and at a sub-texel lattice (the area filter's sub-samples). Bound 1e-12 rad: the sin/cos
 // polynomials are good to 1e-13, the rest is rounding of unit vectors (1e-16 each).
@@ -151,12 +217,20 @@ TEST(FastPath, DirectionsAgreeWithTheExactPathPortable) { checkDirections(false)
 // bicubic agree with the exact path to 1e-5 (position differences of 1e-9 texel move a value
 // by 1e-9; the rest is float rounding of the same formula); nearest may pick the other texel
 // only where the position lies within rounding of a texel edge (frequent between sizes of
-// rational ratio: 80 → 72 texels puts every ninth centre on an edge).
+// rational ratio: 80 → 72 texels puts every ninth centre on an edge). A latlong source takes
+// the float kernel (its position bound δ = latlongFloatErrorPx, 5e-6 px at 80×40): a value then
+// moves by at most 2δ·(largest slope per texel along an axis): 1 for bilinear on values in
+// [0, 1), 3/2 · 1.25 for Catmull–Rom (Σ|w′| ≤ 3 on differences of at most 1, halved as the
+// weights' slopes sum to 0, times Σ|w| ≤ 1.25 of the other axis): 4δ covers both; nearest may
+// differ where the exact position lies within δ of an edge.
 TEST(FastPath, ResampleAgreesWithTheExactPath) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> u(0, 1);
     for (Layout from : kFastLayouts) {
         auto src = makeN(from, 40);
+        const double delta = from == Layout::LatLong && fast::latlongFloatErrorPx(src->width(), src->height()) <= 1e-3
+                                 ? fast::latlongFloatErrorPx(src->width(), src->height())
+                                 : 0.0;
         Image img(src->width(), src->height(), 3);
         for (float& v : img.pixels) v = u(rng);
         for (Layout to : kFastLayouts)
@@ -188,13 +262,13 @@ TEST(FastPath, ResampleAgreesWithTheExactPath) {
                                 const auto dir = dst->pixelToDir(Vec2(x + 0.5, y + 0.5));
                                 const auto p = src->dirToPixel(o.sourceFromDest * *dir);
                                 const double ex = std::abs(p->x - std::round(p->x)), ey = std::abs(p->y - std::round(p->y));
-                                if (std::min(ex, ey) > 1e-9) ++unexplained;
+                                if (std::min(ex, ey) > 1e-9 + delta) ++unexplained;
                             }
                     const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
                                              std::string(filterName(f)) + (rotate ? " rotated" : "");
                     EXPECT_EQ(sf.emptyTexels, se.emptyTexels) << what;
                     if (f == Filter::Nearest) EXPECT_EQ(unexplained, 0u) << what;
-                    else EXPECT_LT(worst, 1e-5) << what;
+                    else EXPECT_LT(worst, 1e-5 + 4 * delta) << what;
                 }
             }
     }

@@ -13,6 +13,7 @@ namespace sphmap::fast {
 namespace avx2 {
 void sphereDirsToPixels(int count, DirsIn d, PixelsOut p, int n);
 void latlongDirsToPixels(int count, DirsIn d, PixelsOut p, int w, int h);
+void latlongDirsToPixelsFloat(int count, DirsIn d, PixelsOut p, int w, int h);
 void angularDirsToPixels(int count, DirsIn d, PixelsOut p, int n);
 void cubeDirsToFaces(int count, DirsIn d, double* lx, double* ly, std::uint8_t* face, std::uint8_t* flags, int n);
 void sphereRowToDirs(int count, double x0, double step, double y, int n, double* dx, double* dy, double* dz,
@@ -52,6 +53,31 @@ struct Scalar {
     static void storeBytes(std::uint8_t* p, V v, int) { *p = std::uint8_t(v); }
 };
 
+// One float per lane (the float latlong kernel's portable build); half() and maskHalf() give
+// the double lane of Scalar it corresponds to.
+struct ScalarF {
+    using V = float;
+    using M = bool;
+    static constexpr int N = 1;
+    static V set(double v) { return float(v); }
+    static V loadDoubles(const double* p, int, double) { return float(*p); }
+    static double half(V v, int) { return double(v); }
+    static bool maskHalf(M m, int) { return m; }
+    static V fma(V a, V b, V c) { return a * b + c; }
+    static V sqrt(V a) { return std::sqrt(a); }
+    static V abs(V a) { return std::fabs(a); }
+    static V min(V a, V b) { return b < a ? b : a; }
+    static V max(V a, V b) { return a < b ? b : a; }
+    static V sel(M m, V a, V b) { return m ? a : b; }
+    static M lt(V a, V b) { return a < b; }
+    static M le(V a, V b) { return a <= b; }
+    static M gt(V a, V b) { return a > b; }
+    static M ge(V a, V b) { return a >= b; }
+    static M signbit(V a) { return std::signbit(a); }
+    static M mand(M a, M b) { return a && b; }
+    static M mnot(M a) { return !a; }
+};
+
 bool detectAvx2() {
     if (const char* e = std::getenv("SPHMAP_NO_AVX2"); e && *e && *e != '0') return false;
 #if defined(__x86_64__) || defined(__i386__)
@@ -80,6 +106,10 @@ void sphereDirsToPixels(int count, DirsIn d, PixelsOut p, int n) {
 void latlongDirsToPixels(int count, DirsIn d, PixelsOut p, int w, int h) {
     if (kAvx2) return avx2::latlongDirsToPixels(count, d, p, w, h);
     latlongDirsToPixelsT<Scalar>(count, d, p, w, h);
+}
+void latlongDirsToPixelsFloat(int count, DirsIn d, PixelsOut p, int w, int h) {
+    if (kAvx2) return avx2::latlongDirsToPixelsFloat(count, d, p, w, h);
+    latlongDirsToPixelsFloatT<ScalarF, Scalar>(count, d, p, w, h);
 }
 void angularDirsToPixels(int count, DirsIn d, PixelsOut p, int n) {
     if (kAvx2) return avx2::angularDirsToPixels(count, d, p, n);

@@ -6,7 +6,8 @@
 // Accuracy against the exact scalar methods (tests/test_fast_path.cpp checks it): the only
 // approximations are atan (|error| ≤ 3e-13 rad) and sin/cos (≤ 1e-13); positions agree with the
 // exact path to about 1e-12 of the image size (4e-9 texel at 16384 px), far below the 1e-3 texel
-// the issue asks for.
+// the issue asks for. The exception is latlongDirsToPixelsFloat (float atan2, for callers that
+// accept a stated position error: Projection::dirsToPixelsWithin).
 #include <cstdint>
 
 namespace sphmap::fast {
@@ -31,6 +32,21 @@ struct PixelsOut {
 void sphereDirsToPixels(int count, DirsIn d, PixelsOut p, int n);
 /// Latlong of w×h texels.
 void latlongDirsToPixels(int count, DirsIn d, PixelsOut p, int w, int h);
+/// The same with the two atan2 in float: angle error ≤ kLatlongFloatAngleError, so positions
+/// within latlongFloatErrorPx(w, h) of the exact ones (flags exact for the positions written).
+void latlongDirsToPixelsFloat(int count, DirsIn d, PixelsOut p, int w, int h);
+/// Bound on the float kernel's longitude and latitude error (rad), from the float input rounding
+/// (2⁻²⁴ relative per component), the polynomial (1.9e-7 relative on ≤ 0.41) and the float
+/// rounding of the quadrant offsets (≤ π: 1.2e-7 each); tests/test_fast_path.cpp measures the
+/// worst over 10⁵ random and adversarial directions and checks it is below this.
+constexpr double kLatlongFloatAngleError = 4e-7;
+/// The float kernel's position bound in px for a w×h latlong (u spans 2π, v spans π), plus a
+/// double rounding margin.
+inline double latlongFloatErrorPx(int w, int h) {
+    const double perRad = w / (2 * 3.14159265358979323846) > h / 3.14159265358979323846 ? w / (2 * 3.14159265358979323846)
+                                                                                        : h / 3.14159265358979323846;
+    return kLatlongFloatAngleError * perRad + 1e-9;
+}
 /// Angular map of n×n texels.
 void angularDirsToPixels(int count, DirsIn d, PixelsOut p, int n);
 /// Cube face (0..5, OpenEXR order) and face-local position (lx, ly) ∈ [0, n]² (before the

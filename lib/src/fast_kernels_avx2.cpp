@@ -66,10 +66,46 @@ struct Avx2 {
     }
 };
 
+// Eight floats per register, for the float latlong kernel: half(v, 0 or 1) converts the low or
+// high four to an Avx2 register, maskHalf widens a mask's half to 64-bit lanes.
+struct Avx2F {
+    using V = __m256;
+    using M = __m256;
+    static constexpr int N = 8;
+    static V set(double v) { return _mm256_set1_ps(float(v)); }
+    static V loadDoubles(const double* p, int k, double fill) {
+        if (k == 8) return _mm256_set_m128(_mm256_cvtpd_ps(_mm256_loadu_pd(p + 4)), _mm256_cvtpd_ps(_mm256_loadu_pd(p)));
+        alignas(32) double b[8] = {fill, fill, fill, fill, fill, fill, fill, fill};
+        for (int j = 0; j < k; ++j) b[j] = p[j];
+        return _mm256_set_m128(_mm256_cvtpd_ps(_mm256_load_pd(b + 4)), _mm256_cvtpd_ps(_mm256_load_pd(b)));
+    }
+    static __m256d half(V v, int hh) { return _mm256_cvtps_pd(hh ? _mm256_extractf128_ps(v, 1) : _mm256_castps256_ps128(v)); }
+    static __m256d maskHalf(M m, int hh) {
+        const __m128 q = hh ? _mm256_extractf128_ps(m, 1) : _mm256_castps256_ps128(m);
+        return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_castps_si128(q)));
+    }
+    static V fma(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
+    static V sqrt(V a) { return _mm256_sqrt_ps(a); }
+    static V abs(V a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
+    static V min(V a, V b) { return _mm256_min_ps(b, a); }
+    static V max(V a, V b) { return _mm256_max_ps(b, a); }
+    static V sel(M m, V a, V b) { return _mm256_blendv_ps(b, a, m); }
+    static M lt(V a, V b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+    static M le(V a, V b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+    static M gt(V a, V b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+    static M ge(V a, V b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
+    static M signbit(V a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }
+    static M mand(M a, M b) { return _mm256_and_ps(a, b); }
+    static M mnot(M a) { return _mm256_xor_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
+};
+
 } // namespace
 
 void sphereDirsToPixels(int count, DirsIn d, PixelsOut p, int n) { sphereDirsToPixelsT<Avx2>(count, d, p, n); }
 void latlongDirsToPixels(int count, DirsIn d, PixelsOut p, int w, int h) { latlongDirsToPixelsT<Avx2>(count, d, p, w, h); }
+void latlongDirsToPixelsFloat(int count, DirsIn d, PixelsOut p, int w, int h) {
+    latlongDirsToPixelsFloatT<Avx2F, Avx2>(count, d, p, w, h);
+}
 void angularDirsToPixels(int count, DirsIn d, PixelsOut p, int n) { angularDirsToPixelsT<Avx2>(count, d, p, n); }
 void cubeDirsToFaces(int count, DirsIn d, double* lx, double* ly, std::uint8_t* face, std::uint8_t* flags, int n) {
     cubeDirsToFacesT<Avx2>(count, d, lx, ly, face, flags, n);

@@ -25,6 +25,11 @@ constexpr double kSinP[6] = {0.99999999999999567,    -0.16666666666616686,    0.
 constexpr double kCosP[6] = {0.99999999999994438,    -0.49999999999351113,    0.041666666543911192,
                              -0.0013888880393776383, 2.4798928755335455e-05, -2.717342984283879e-07};
 
+// Float atan(x) = x·P(x²) on |x| ≤ tan(π/8): Cephes' atanf polynomial (peak relative error
+// 1.9e-7 in its documentation); the float kernel's whole angle error is measured by
+// tests/test_fast_path.cpp against kLatlongFloatAngleError.
+constexpr double kAtanPF[5] = {1.0, -3.33329491539e-1, 1.99777106478e-1, -1.38776856032e-1, 8.05374449538e-2};
+
 template <class S, int K>
 inline typename S::V poly(typename S::V z, const double (&c)[K]) {
     typename S::V p = S::set(c[K - 1]);
@@ -32,9 +37,10 @@ inline typename S::V poly(typename S::V z, const double (&c)[K]) {
     return p;
 }
 
-// atan2(y, x) with std::atan2's quadrants and signed zeros, |error| ≤ 3e-13 rad.
-template <class S>
-inline typename S::V atan2Fast(typename S::V y, typename S::V x) {
+// atan2(y, x) with std::atan2's quadrants and signed zeros, |error| ≤ 3e-13 rad with the double
+// polynomial kAtanP (the default); with a float lane set and kAtanPF, the float kernel's.
+template <class S, int K = 8>
+inline typename S::V atan2Fast(typename S::V y, typename S::V x, const double (&coef)[K] = kAtanP) {
     using V = typename S::V;
     const V ax = S::abs(x), ay = S::abs(y);
     const V mx = S::max(ax, ay), mn = S::min(ax, ay);
@@ -43,7 +49,7 @@ inline typename S::V atan2Fast(typename S::V y, typename S::V x) {
     V den = S::sel(big, mn + mx, mx);
     den = S::sel(S::le(den, S::set(0.0)), S::set(1.0), den);  // 0/0 (both zero): angle 0
     const V t = num / den;
-    V r = t * poly<S>(t * t, kAtanP);
+    V r = t * poly<S>(t * t, coef);
     r = r + S::sel(big, S::set(kPiK / 4), S::set(0.0));
     r = S::sel(S::gt(ay, ax), S::set(kPiK / 2) - r, r);
     r = S::sel(S::signbit(x), S::set(kPiK) - r, r);
@@ -150,6 +156,46 @@ void latlongDirsToPixelsT(int count, DirsIn d, PixelsOut p, int w, int h) {
         const auto in = S::mand(S::mand(S::ge(fx, S::set(0.0)), S::lt(fx, S::set(w - 1.0))),
                                 S::mand(S::ge(fy, S::set(0.0)), S::lt(fy, S::set(h - 1.0))));
         writeFlags<S>(p.flags + i, k, in, redo);
+    }
+}
+
+// The latlong with the two atan2 in float (SF: SF::N floats, SF::N / SD::N double registers):
+// directions → float (lanes whose squared length in float is not within [1e-30, 1e30] are
+// kRedo: tiny, huge or not finite, for the exact method), longitude and latitude in float, then
+// converted to double for the positions (a float position would round to 2.4e-4 px at 4096).
+// Angle error ≤ kLatlongFloatAngleError (fast_kernels.h).
+template <class SF, class SD>
+void latlongDirsToPixelsFloatT(int count, DirsIn d, PixelsOut p, int w, int h) {
+    using V = typename SF::V;
+    using VD = typename SD::V;
+    constexpr int H = SF::N / SD::N;
+    for (int i = 0; i < count; i += SF::N) {
+        const int k = count - i < SF::N ? count - i : SF::N;
+        V x = SF::loadDoubles(d.x + i, k, 0.0), y = SF::loadDoubles(d.y + i, k, 0.0), z = SF::loadDoubles(d.z + i, k, 1.0);
+        const V l2 = x * x + y * y + z * z;
+        const auto ok = SF::mand(SF::gt(l2, SF::set(1e-30)), SF::lt(l2, SF::set(1e30)));
+        x = SF::sel(ok, x, SF::set(0.0));
+        y = SF::sel(ok, y, SF::set(0.0));
+        z = SF::sel(ok, z, SF::set(1.0));
+        const V lon = atan2Fast<SF>(x, z, kAtanPF);
+        const V lat = atan2Fast<SF>(y, SF::sqrt(x * x + z * z), kAtanPF);
+        for (int hh = 0; hh < H; ++hh) {
+            const int j = i + hh * SD::N;
+            const int kk = k - hh * SD::N < SD::N ? k - hh * SD::N : SD::N;
+            if (kk <= 0) break;
+            const auto redo = SD::mnot(SF::maskHalf(ok, hh));
+            VD px = (SD::set(0.5) - SF::half(lon, hh) * SD::set(1.0 / (2 * kPiK))) * SD::set(double(w));
+            px = SD::sel(SD::ge(px, SD::set(double(w))), px - SD::set(double(w)), px);
+            px = SD::sel(SD::lt(px, SD::set(0.0)), px + SD::set(double(w)), px);
+            const VD py = SD::min(SD::max((SD::set(0.5) - SF::half(lat, hh) * SD::set(1.0 / kPiK)) * SD::set(double(h)), SD::set(0.0)),
+                                  SD::set(double(h)));
+            SD::storen(p.x + j, px, kk);
+            SD::storen(p.y + j, py, kk);
+            const VD fx = px - SD::set(0.5), fy = py - SD::set(0.5);
+            const auto in = SD::mand(SD::mand(SD::ge(fx, SD::set(0.0)), SD::lt(fx, SD::set(w - 1.0))),
+                                     SD::mand(SD::ge(fy, SD::set(0.0)), SD::lt(fy, SD::set(h - 1.0))));
+            writeFlags<SD>(p.flags + j, kk, in, redo);
+        }
     }
 }
 

@@ -67,6 +67,11 @@ void Projection::dirsToPixels(int count, const double* dx, const double* dy, con
     }
 }
 
+void Projection::dirsToPixelsWithin(double, int count, const double* dx, const double* dy, const double* dz, double* px,
+                                    double* py, std::uint8_t* flags) const {
+    dirsToPixels(count, dx, dy, dz, px, py, flags);
+}
+
 glm::ivec2 Projection::resolveTexel(int x, int y, const Chart& chart) const {
     if (chart.contains(x, y) && texelValid(x, y)) return {x, y};
     // Across a seam: continue the chart's parametrisation to the virtual texel's centre, find

@@ -90,6 +90,13 @@ public:
         redoExactly(*this, count, dx, dy, dz, px, py, flags);
     }
 
+    void dirsToPixelsWithin(double tolerancePx, int count, const double* dx, const double* dy, const double* dz, double* px,
+                            double* py, std::uint8_t* flags) const override {
+        if (!(fast::latlongFloatErrorPx(w_, h_) <= tolerancePx)) return dirsToPixels(count, dx, dy, dz, px, py, flags);
+        fast::latlongDirsToPixelsFloat(count, {dx, dy, dz}, {px, py, flags}, w_, h_);
+        redoExactly(*this, count, dx, dy, dz, px, py, flags);
+    }
+
     double texelLongerSide(int x, int y) const override {
         if (y < 0 || y >= h_) return Projection::texelLongerSide(x, y);
         return longerSide_[y];

@@ -138,6 +138,11 @@ struct SpanBuffers {
 
 constexpr std::uint8_t kOffMap = 4;  // span flag: the destination texel is not on the destination map
 
+// The point filters' position tolerance (Projection::dirsToPixelsWithin): 1e-3 px moves a bilinear
+// value by < 1e-3 of the step between neighbouring texels, and a nearest pick only where the
+// exact position lies within 1e-3 px of a texel edge.
+constexpr double kPointTolerancePx = 1e-3;
+
 // Directions of `count` positions of one destination row (x0 + i·step, y), turned into the source
 // frame, and their source positions. flags: 0 no source data (dirsToPixels gives 0 for positions
 // outside the source image too), 1 on the source map, 2 interior, kOffMap off the destination map.
@@ -153,7 +158,7 @@ inline void mapSpan(const Projection& dstProj, const Projection& srcProj, const 
             b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
         }
     }
-    srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+    srcProj.dirsToPixelsWithin(kPointTolerancePx, count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
     for (int i = 0; i < count; ++i) b.flags[i] = b.valid[i] ? b.flags[i] : kOffMap;
 }
 

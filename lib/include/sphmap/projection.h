@@ -86,6 +86,12 @@ public:
     /// library agree with dirToPixel to about 1e-12 of the image size; this default calls it.
     virtual void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
                               std::uint8_t* flags) const;
+    /// dirsToPixels for a caller that accepts positions up to tolerancePx from dirToPixel's (the
+    /// flags are exact for the positions written): a layout may use a cheaper kernel within it
+    /// (the latlong: float atan2 while its bound, fast::latlongFloatErrorPx, is ≤ tolerancePx —
+    /// 1e-3 px up to about 15700 px wide). The default is dirsToPixels.
+    virtual void dirsToPixelsWithin(double tolerancePx, int count, const double* dx, const double* dy, const double* dz,
+                                    double* px, double* py, std::uint8_t* flags) const;
 
     /// The longer of texel (x, y)'s two angular extents: max of texelAngularExtent(*this, x, y, 1)
     /// (the default computes exactly that; a layout may give it in closed form). The area
