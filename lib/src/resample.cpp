@@ -149,17 +149,26 @@ constexpr double kPointTolerancePx = 1e-3;
 inline void mapSpan(const Projection& dstProj, const Projection& srcProj, const Mat3* R, double x0, double step, double y,
                     int count, SpanBuffers& b) {
     dstProj.rowToDirs(x0, step, y, count, b.dx, b.dy, b.dz, b.valid);
+    // Only the texels from the first to the last one on the destination map go to the source
+    // (a sphere map's corners are 21 % of its texels); the others are kOffMap.
+    int first = 0, last = count;
+    while (first < count && !b.valid[first]) ++first;
+    while (last > first && !b.valid[last - 1]) --last;
+    for (int i = 0; i < first; ++i) b.flags[i] = kOffMap;
+    for (int i = last; i < count; ++i) b.flags[i] = kOffMap;
+    if (first == last) return;
     if (R) {
         const Mat3& m = *R;
-        for (int i = 0; i < count; ++i) {
+        for (int i = first; i < last; ++i) {
             const double x = b.dx[i], yy = b.dy[i], z = b.dz[i];
             b.dx[i] = m[0][0] * x + m[1][0] * yy + m[2][0] * z;
             b.dy[i] = m[0][1] * x + m[1][1] * yy + m[2][1] * z;
             b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
         }
     }
-    srcProj.dirsToPixelsWithin(kPointTolerancePx, count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
-    for (int i = 0; i < count; ++i) b.flags[i] = b.valid[i] ? b.flags[i] : kOffMap;
+    srcProj.dirsToPixelsWithin(kPointTolerancePx, last - first, b.dx + first, b.dy + first, b.dz + first, b.px + first,
+                               b.py + first, b.flags + first);
+    for (int i = first; i < last; ++i) b.flags[i] = b.valid[i] ? b.flags[i] : kOffMap;
 }
 
 // Bilinear read of the 2×2 texels at floor(p − 0.5), all inside one chart (flag 2), for any
