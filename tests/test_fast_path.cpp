@@ -274,6 +274,46 @@ TEST(FastPath, ResampleAgreesWithTheExactPath) {
     }
 }
 
+// The point path's other channel layouts (the SSE reads of 4 channels, 3 channels with an alpha
+// added, the any-count path of 1 and 2 channels) against the exact path, bilinear and bicubic,
+// with the bound of ResampleAgreesWithTheExactPath (1e-5 + 4δ, δ the source's position bound).
+TEST(FastPath, ResampleChannelLayoutsAgreeWithTheExactPath) {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (Layout from : {Layout::LatLong, Layout::Sphere, Layout::CrossH}) {
+        auto src = makeN(from, 40);
+        const double delta = from == Layout::LatLong && fast::latlongFloatErrorPx(src->width(), src->height()) <= 1e-3
+                                 ? fast::latlongFloatErrorPx(src->width(), src->height())
+                                 : 0.0;
+        for (auto [channels, addAlpha] : {std::pair{4, false}, std::pair{3, true}, std::pair{2, false}, std::pair{1, true}}) {
+            Image img(src->width(), src->height(), channels);
+            for (float& v : img.pixels) v = u(rng);
+            for (Layout to : {Layout::Sphere, Layout::LatLong, Layout::Angular})
+                for (Filter f : {Filter::Bilinear, Filter::Bicubic}) {
+                    auto dst = makeN(to, 37);
+                    ResampleOptions o;
+                    o.filter = f;
+                    o.addAlpha = addAlpha;
+                    o.sourceFromDest = rotationFromYawPitchRoll(11, 32, -7);
+                    ResampleStats sf, se;
+                    auto fast = resample(img, *src, *dst, o, &sf);
+                    o.exact = true;
+                    auto exact = resample(img, *src, *dst, o, &se);
+                    ASSERT_TRUE(fast.ok() && exact.ok());
+                    ASSERT_EQ(fast->channels, exact->channels);
+                    double worst = 0;
+                    for (size_t k = 0; k < fast->pixels.size(); ++k)
+                        worst = std::max(worst, std::abs(double(fast->pixels[k]) - exact->pixels[k]));
+                    const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
+                                             std::string(filterName(f)) + " " + std::to_string(channels) + " channel(s)" +
+                                             (addAlpha ? " + alpha" : "");
+                    EXPECT_EQ(sf.emptyTexels, se.emptyTexels) << what;
+                    EXPECT_LT(worst, 1e-5 + 4 * delta) << what;
+                }
+        }
+    }
+}
+
 // The area filter's batch path (footprint counts from shared corner directions and the quarter-
 // texel lattice, sub-samples mapped in runs, a float bicubic for interior 4×4 neighbourhoods, off-
 // map texels skipped) against the exact one, for every layout pair with and without rotation, into

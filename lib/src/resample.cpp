@@ -154,8 +154,14 @@ inline void mapSpan(const Projection& dstProj, const Projection& srcProj, const 
     int first = 0, last = count;
     while (first < count && !b.valid[first]) ++first;
     while (last > first && !b.valid[last - 1]) --last;
-    for (int i = 0; i < first; ++i) b.flags[i] = kOffMap;
-    for (int i = last; i < count; ++i) b.flags[i] = kOffMap;
+    for (int i = 0; i < first; ++i) {
+        b.flags[i] = kOffMap;
+        b.px[i] = b.py[i] = 0.5;  // defined values for the gather's per-span pass
+    }
+    for (int i = last; i < count; ++i) {
+        b.flags[i] = kOffMap;
+        b.px[i] = b.py[i] = 0.5;
+    }
     if (first == last) return;
     if (R) {
         const Mat3& m = *R;
@@ -209,6 +215,74 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, y + 1.5, count, next);
         }
         float* out = dst.at(tx0, y);
+        if constexpr ((NC == 3 || NC == 4) && F == Filter::Bilinear) {
+            // Bilinear, 3 or 4 channels: first the span's base offsets and weights (no loads),
+            // then the reads; a span whose texels are all direct reads runs without per-texel
+            // tests.
+            alignas(32) std::ptrdiff_t off[kTile];
+            alignas(32) float wx[kTile], wy[kTile];
+            std::uint8_t direct[kTile];
+            bool allDirect = true;
+            for (int i = 0; i < count; ++i) {
+                const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;  // ≥ −0.5: int() is safe
+                const int x0 = int(fx), y0 = int(fy);
+                wx[i] = float(fx - x0);
+                wy[i] = float(fy - y0);
+                off[i] = std::ptrdiff_t(y0) * std::ptrdiff_t(rowStride) + std::ptrdiff_t(x0) * NC;
+                // Interior (fx, fy ≥ 0) and the four-float reads of row y0 + 1 end inside the image.
+                direct[i] = b.flags[i] == 2 && off[i] + std::ptrdiff_t(rowStride) + NC + 4 <= srcEnd - src.pixels.data();
+                allDirect &= direct[i] != 0;
+            }
+            const float* const base = src.pixels.data();
+            const auto read = [&](int i) {
+                const float* v00 = base + off[i];
+                const float* v01 = v00 + rowStride;
+                const __m128 ax = _mm_set1_ps(wx[i]), ay = _mm_set1_ps(wy[i]);
+                const __m128 a = _mm_loadu_ps(v00), c = _mm_loadu_ps(v00 + NC);
+                const __m128 d = _mm_loadu_ps(v01), e = _mm_loadu_ps(v01 + NC);
+                const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(c, a)));
+                const __m128 bot = _mm_add_ps(d, _mm_mul_ps(ax, _mm_sub_ps(e, d)));
+                return _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+            };
+            // The last texel of the span with three output channels: three floats only.
+            const auto storeLast = [&](float* o, __m128 r) {
+                alignas(16) float t4[4];
+                _mm_store_ps(t4, r);
+                for (int c = 0; c < NC; ++c) o[c] = t4[c];
+                if (addAlpha) o[3] = 1.0f;
+            };
+            if (allDirect) {
+                const int n4 = outNc == 4 ? count : count - 1;
+                int i = 0;
+                for (; i < n4; ++i, out += outNc) {
+                    _mm_storeu_ps(out, read(i));
+                    if (addAlpha) out[3] = 1.0f;
+                }
+                if (i < count) storeLast(out, read(i));
+                continue;
+            }
+            for (int i = 0; i < count; ++i, out += outNc) {
+                if (direct[i]) {
+                    if (outNc == 4 || i + 1 < count) {
+                        _mm_storeu_ps(out, read(i));
+                        if (addAlpha) out[3] = 1.0f;
+                    } else {
+                        storeLast(out, read(i));
+                    }
+                    continue;
+                }
+                const std::uint8_t flag = b.flags[i];
+                if (flag == 0 || flag == kOffMap) {
+                    for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
+                    empty += flag == 0;
+                    continue;
+                }
+                sampleBilinear(src, srcProj, Vec2(b.px[i], b.py[i]), v);
+                for (int c = 0; c < nc; ++c) out[c] = v[c];
+                if (addAlpha) out[3] = 1.0f;
+            }
+            continue;
+        }
         for (int i = 0; i < count; ++i, out += outNc) {
             const std::uint8_t flag = b.flags[i];
             // Four lanes may be stored when out has four channels or is not the span's last
