@@ -262,9 +262,14 @@ void sphereRowToDirsT(int count, double x0, double step, double y, int n, double
     using V = typename S::V;
     const double half = 0.5 * n;
     const double yy = 1.0 - y / half;
+    // x / half as a product where that is exact (half a power of two: every size that is one,
+    // 1024, 2048, …), so the valid flags stay pixelToDir's bit for bit; a division otherwise.
+    const bool pow2 = (n & (n - 1)) == 0 && n >= 2;
+    const double inv = 1.0 / half;
     for (int i = 0; i < count; i += S::N) {
         const int k = count - i < S::N ? count - i : S::N;
-        const V xx = S::iota(x0 + i * step, step) / S::set(half) - S::set(1.0);
+        const V q = S::iota(x0 + i * step, step);
+        const V xx = (pow2 ? q * S::set(inv) : q / S::set(half)) - S::set(1.0);
         const V rho2 = xx * xx + S::set(yy * yy);
         const auto in = S::le(rho2, S::set(1.0));
         // (2x·w, 2y·w, 1 − 2ρ²), w = sqrt(1 − ρ²): a unit vector.
