@@ -222,15 +222,32 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             alignas(32) std::ptrdiff_t off[kTile];
             alignas(32) float wx[kTile], wy[kTile];
             std::uint8_t direct[kTile];
+            alignas(16) std::int32_t ix[kTile], iy[kTile];
             bool allDirect = true;
-            for (int i = 0; i < count; ++i) {
-                const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;  // ≥ −0.5: int() is safe
-                const int x0 = int(fx), y0 = int(fy);
-                wx[i] = float(fx - x0);
-                wy[i] = float(fy - y0);
-                off[i] = std::ptrdiff_t(y0) * std::ptrdiff_t(rowStride) + std::ptrdiff_t(x0) * NC;
+            // fx, fy ≥ −0.5 (positions are in the image): truncation is safe. Two texels per
+            // SSE2 step, the odd last one alone.
+            const __m128d half = _mm_set1_pd(0.5);
+            int i = 0;
+            for (; i + 2 <= count; i += 2) {
+                const __m128d fx = _mm_sub_pd(_mm_loadu_pd(b.px + i), half), fy = _mm_sub_pd(_mm_loadu_pd(b.py + i), half);
+                const __m128i x0 = _mm_cvttpd_epi32(fx), y0 = _mm_cvttpd_epi32(fy);
+                _mm_storel_epi64(reinterpret_cast<__m128i*>(ix + i), x0);
+                _mm_storel_epi64(reinterpret_cast<__m128i*>(iy + i), y0);
+                _mm_storel_pi(reinterpret_cast<__m64*>(wx + i), _mm_cvtpd_ps(_mm_sub_pd(fx, _mm_cvtepi32_pd(x0))));
+                _mm_storel_pi(reinterpret_cast<__m64*>(wy + i), _mm_cvtpd_ps(_mm_sub_pd(fy, _mm_cvtepi32_pd(y0))));
+            }
+            for (; i < count; ++i) {
+                const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;
+                ix[i] = int(fx);
+                iy[i] = int(fy);
+                wx[i] = float(fx - ix[i]);
+                wy[i] = float(fy - iy[i]);
+            }
+            const std::ptrdiff_t lastOff = (srcEnd - src.pixels.data()) - std::ptrdiff_t(rowStride) - NC - 4;
+            for (i = 0; i < count; ++i) {
+                off[i] = std::ptrdiff_t(iy[i]) * std::ptrdiff_t(rowStride) + std::ptrdiff_t(ix[i]) * NC;
                 // Interior (fx, fy ≥ 0) and the four-float reads of row y0 + 1 end inside the image.
-                direct[i] = b.flags[i] == 2 && off[i] + std::ptrdiff_t(rowStride) + NC + 4 <= srcEnd - src.pixels.data();
+                direct[i] = b.flags[i] == 2 && off[i] <= lastOff;
                 allDirect &= direct[i] != 0;
             }
             const float* const base = src.pixels.data();
