@@ -213,6 +213,22 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
         if (y + 1 < ty1) {
             SpanBuffers& next = buf[(y + 1 - ty0) & 1];
             mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, y + 1.5, count, next);
+            if constexpr ((NC == 3 || NC == 4) && F != Filter::Bicubic) {
+                // Prefetch the next row's 2×2 neighbourhoods (first and last float of both
+                // source rows: 8 floats may straddle a cache line) while this row is read: the
+                // reads' cache misses were most of the gather's time (bilinear, 4096×2048 →
+                // 2048², one thread: 54.7 → 46.9 ms CPU). Interior positions only (≥ 0.5: the
+                // truncations are floors, the addresses inside the image).
+                const float* const base = src.pixels.data();
+                for (int i = 0; i < count; ++i) {
+                    if (next.flags[i] != 2) continue;
+                    const float* p = base + size_t(int(next.py[i] - 0.5)) * rowStride + size_t(int(next.px[i] - 0.5)) * NC;
+                    _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
+                    _mm_prefetch(reinterpret_cast<const char*>(p + NC + 3), _MM_HINT_T0);
+                    _mm_prefetch(reinterpret_cast<const char*>(p + rowStride), _MM_HINT_T0);
+                    _mm_prefetch(reinterpret_cast<const char*>(p + rowStride + NC + 3), _MM_HINT_T0);
+                }
+            }
         }
         float* out = dst.at(tx0, y);
         if constexpr ((NC == 3 || NC == 4) && F == Filter::Bilinear) {
