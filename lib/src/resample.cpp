@@ -126,9 +126,10 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
 
 // ---- The fast path for the point filters: the destination in tiles of kTile × kTile texels (a
 // tile's source footprint stays in cache), per tile row one batch of directions from the
-// destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixels), then a
-// direct bilinear/nearest read where the source says the 2×2 neighbourhood is interior, and the
-// seam-aware sampler elsewhere.
+// destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixelsWithin,
+// kPointTolerancePx), then a direct bilinear/nearest read where the source says the 2×2
+// neighbourhood is interior, and the seam-aware sampler elsewhere. The next row's positions are
+// computed, and its source texels prefetched, before this row is read.
 constexpr int kTile = 64;
 
 struct SpanBuffers {
@@ -214,8 +215,9 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             SpanBuffers& next = buf[(y + 1 - ty0) & 1];
             mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, y + 1.5, count, next);
             if constexpr ((NC == 3 || NC == 4) && F != Filter::Bicubic) {
-                // Prefetch the next row's 2×2 neighbourhoods (first and last float of both
-                // source rows: 8 floats may straddle a cache line) while this row is read: the
+                // Prefetch the next row's 2×2 neighbourhoods (the first and last float read in
+                // each of the two source rows: 7 or 8 floats may straddle a cache line) while
+                // this row is read: the
                 // reads' cache misses were most of the gather's time (bilinear, 4096×2048 →
                 // 2048², one thread: 54.7 → 46.9 ms CPU). Interior positions only (≥ 0.5: the
                 // truncations are floors, the addresses inside the image).
