@@ -124,17 +124,19 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
     return clamped;
 }
 
-// ---- The fast path for the point filters: the destination in tiles of kTile × kTile texels (a
+// ---- The fast path for the point filters: the destination in tiles of kPointTileW × kPointTileH texels (a
 // tile's source footprint stays in cache), per tile row one batch of directions from the
 // destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixelsWithin,
 // kPointTolerancePx), then a direct bilinear/nearest read where the source says the 2×2
 // neighbourhood is interior, and the seam-aware sampler elsewhere. The next row's positions are
 // computed, and its source texels prefetched, before this row is read.
 constexpr int kTile = 64;
+// The point path's tiles (kPointTileW wide, kPointTileH high).
+constexpr int kPointTileW = 64, kPointTileH = 64;
 
 struct SpanBuffers {
-    double dx[kTile], dy[kTile], dz[kTile], px[kTile], py[kTile];
-    std::uint8_t valid[kTile], flags[kTile];
+    double dx[kPointTileW], dy[kPointTileW], dz[kPointTileW], px[kPointTileW], py[kPointTileW];
+    std::uint8_t valid[kPointTileW], flags[kPointTileW];
 };
 
 constexpr std::uint8_t kOffMap = 4;  // span flag: the destination texel is not on the destination map
@@ -237,10 +239,10 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             // Bilinear, 3 or 4 channels: first the span's base offsets and weights (no loads),
             // then the reads; a span whose texels are all direct reads runs without per-texel
             // tests.
-            alignas(32) std::ptrdiff_t off[kTile];
-            alignas(32) float wx[kTile], wy[kTile];
-            std::uint8_t direct[kTile];
-            alignas(16) std::int32_t ix[kTile], iy[kTile];
+            alignas(32) std::ptrdiff_t off[kPointTileW];
+            alignas(32) float wx[kPointTileW], wy[kPointTileW];
+            std::uint8_t direct[kPointTileW];
+            alignas(16) std::int32_t ix[kPointTileW], iy[kPointTileW];
             bool allDirect = true;
             // fx, fy ≥ −0.5 (positions are in the image): truncation is safe. Two texels per
             // SSE2 step, the odd last one alone.
@@ -794,14 +796,14 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
     if (fastPoint) {
-        const int tilesY = (H + kTile - 1) / kTile;
+        const int tilesY = (H + kPointTileH - 1) / kPointTileH;
         const Mat3* Rp = identity ? nullptr : &R;
         parallelFor(tilesY, 1, options.threads, [&](int t0, int t1) {
             size_t clamped = 0, empty = 0;
             for (int t = t0; t < t1; ++t) {
-                const int ty0 = t * kTile, ty1 = std::min(H, ty0 + kTile);
-                for (int tx0 = 0; tx0 < W; tx0 += kTile) {
-                    const int tx1 = std::min(W, tx0 + kTile);
+                const int ty0 = t * kPointTileH, ty1 = std::min(H, ty0 + kPointTileH);
+                for (int tx0 = 0; tx0 < W; tx0 += kPointTileW) {
+                    const int tx1 = std::min(W, tx0 + kPointTileW);
                     switch (filter) {
                     case Filter::Nearest: fastPointTileAnyNc<Filter::Nearest>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
                     case Filter::Bicubic: fastPointTileAnyNc<Filter::Bicubic>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
