@@ -8,6 +8,7 @@
 // exact path to about 1e-12 of the image size (4e-9 texel at 16384 px), far below the 1e-3 texel
 // the issue asks for. The exception is latlongDirsToPixelsFloat (float atan2, for callers that
 // accept a stated position error: Projection::dirsToPixelsWithin).
+#include <algorithm>
 #include <cstdint>
 
 namespace sphmap::fast {
@@ -37,15 +38,15 @@ void latlongDirsToPixels(int count, DirsIn d, PixelsOut p, int w, int h);
 void latlongDirsToPixelsFloat(int count, DirsIn d, PixelsOut p, int w, int h);
 /// Bound on the float kernel's longitude and latitude error (rad), from the float input rounding
 /// (2⁻²⁴ relative per component), the polynomial (1.9e-7 relative on ≤ 0.41) and the float
-/// rounding of the quadrant offsets (≤ π: 1.2e-7 each); tests/test_fast_path.cpp measures the
-/// worst over 10⁵ random and adversarial directions and checks it is below this.
+/// rounding of the quadrant offsets (≤ π: 1.2e-7 each), 3.8e-7 in all; tests/test_fast_path.cpp
+/// measures the worst over 10⁵ random and adversarial directions (2.7e-7) and checks it is below.
 constexpr double kLatlongFloatAngleError = 4e-7;
 /// The float kernel's position bound in px for a w×h latlong (u spans 2π, v spans π), plus a
-/// double rounding margin.
+/// double rounding margin: ≤ 1e-3 px up to 15708 px wide (2:1).
 inline double latlongFloatErrorPx(int w, int h) {
-    const double perRad = w / (2 * 3.14159265358979323846) > h / 3.14159265358979323846 ? w / (2 * 3.14159265358979323846)
-                                                                                        : h / 3.14159265358979323846;
-    return kLatlongFloatAngleError * perRad + 1e-9;
+    constexpr double kPi = 3.14159265358979323846;
+    const double pxPerRad = std::max(w / (2 * kPi), h / kPi);
+    return kLatlongFloatAngleError * pxPerRad + 1e-9;
 }
 /// Angular map of n×n texels.
 void angularDirsToPixels(int count, DirsIn d, PixelsOut p, int n);
