@@ -124,19 +124,27 @@ bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, floa
     return clamped;
 }
 
-// ---- The fast path for the point filters: the destination in tiles of kTile × kTile texels (a
+// ---- The fast path for the point filters: the destination in tiles of kPointTileW × kPointTileH texels (a
 // tile's source footprint stays in cache), per tile row one batch of directions from the
-// destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixels), then a
-// direct bilinear/nearest read where the source says the 2×2 neighbourhood is interior, and the
-// seam-aware sampler elsewhere.
+// destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixelsWithin,
+// kPointTolerancePx), then a direct bilinear/nearest read where the source says the 2×2
+// neighbourhood is interior, and the seam-aware sampler elsewhere. The next row's positions are
+// computed, and its source texels prefetched, before this row is read.
 constexpr int kTile = 64;
+// The point path's tiles (kPointTileW wide, kPointTileH high).
+constexpr int kPointTileW = 64, kPointTileH = 64;
 
 struct SpanBuffers {
-    double dx[kTile], dy[kTile], dz[kTile], px[kTile], py[kTile];
-    std::uint8_t valid[kTile], flags[kTile];
+    double dx[kPointTileW], dy[kPointTileW], dz[kPointTileW], px[kPointTileW], py[kPointTileW];
+    std::uint8_t valid[kPointTileW], flags[kPointTileW];
 };
 
 constexpr std::uint8_t kOffMap = 4;  // span flag: the destination texel is not on the destination map
+
+// The point filters' position tolerance (Projection::dirsToPixelsWithin): 1e-3 px moves a bilinear
+// value by < 1e-3 of the step between neighbouring texels, and a nearest pick only where the
+// exact position lies within 1e-3 px of a texel edge.
+constexpr double kPointTolerancePx = 1e-3;
 
 // Directions of `count` positions of one destination row (x0 + i·step, y), turned into the source
 // frame, and their source positions. flags: 0 no source data (dirsToPixels gives 0 for positions
@@ -144,17 +152,32 @@ constexpr std::uint8_t kOffMap = 4;  // span flag: the destination texel is not 
 inline void mapSpan(const Projection& dstProj, const Projection& srcProj, const Mat3* R, double x0, double step, double y,
                     int count, SpanBuffers& b) {
     dstProj.rowToDirs(x0, step, y, count, b.dx, b.dy, b.dz, b.valid);
+    // Only the texels from the first to the last one on the destination map go to the source
+    // (a sphere map's corners are 21 % of its texels); the others are kOffMap.
+    int first = 0, last = count;
+    while (first < count && !b.valid[first]) ++first;
+    while (last > first && !b.valid[last - 1]) --last;
+    for (int i = 0; i < first; ++i) {
+        b.flags[i] = kOffMap;
+        b.px[i] = b.py[i] = 0.5;  // defined values for the gather's per-span pass
+    }
+    for (int i = last; i < count; ++i) {
+        b.flags[i] = kOffMap;
+        b.px[i] = b.py[i] = 0.5;
+    }
+    if (first == last) return;
     if (R) {
         const Mat3& m = *R;
-        for (int i = 0; i < count; ++i) {
+        for (int i = first; i < last; ++i) {
             const double x = b.dx[i], yy = b.dy[i], z = b.dz[i];
             b.dx[i] = m[0][0] * x + m[1][0] * yy + m[2][0] * z;
             b.dy[i] = m[0][1] * x + m[1][1] * yy + m[2][1] * z;
             b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
         }
     }
-    srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
-    for (int i = 0; i < count; ++i) b.flags[i] = b.valid[i] ? b.flags[i] : kOffMap;
+    srcProj.dirsToPixelsWithin(kPointTolerancePx, last - first, b.dx + first, b.dy + first, b.dz + first, b.px + first,
+                               b.py + first, b.flags + first);
+    for (int i = first; i < last; ++i) b.flags[i] = b.valid[i] ? b.flags[i] : kOffMap;
 }
 
 // Bilinear read of the 2×2 texels at floor(p − 0.5), all inside one chart (flag 2), for any
@@ -193,8 +216,110 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
         if (y + 1 < ty1) {
             SpanBuffers& next = buf[(y + 1 - ty0) & 1];
             mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, y + 1.5, count, next);
+            if constexpr ((NC == 3 || NC == 4) && F != Filter::Bicubic) {
+                // Prefetch the next row's 2×2 neighbourhoods (the first and last float read in
+                // each of the two source rows: 7 or 8 floats may straddle a cache line) while
+                // this row is read: the
+                // reads' cache misses were most of the gather's time (bilinear, 4096×2048 →
+                // 2048², one thread: 54.7 → 46.9 ms CPU). Interior positions only (≥ 0.5: the
+                // truncations are floors, the addresses inside the image).
+                const float* const base = src.pixels.data();
+                for (int i = 0; i < count; ++i) {
+                    if (next.flags[i] != 2) continue;
+                    const float* p = base + size_t(int(next.py[i] - 0.5)) * rowStride + size_t(int(next.px[i] - 0.5)) * NC;
+                    _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
+                    _mm_prefetch(reinterpret_cast<const char*>(p + NC + 3), _MM_HINT_T0);
+                    _mm_prefetch(reinterpret_cast<const char*>(p + rowStride), _MM_HINT_T0);
+                    _mm_prefetch(reinterpret_cast<const char*>(p + rowStride + NC + 3), _MM_HINT_T0);
+                }
+            }
         }
         float* out = dst.at(tx0, y);
+        if constexpr ((NC == 3 || NC == 4) && F == Filter::Bilinear) {
+            // Bilinear, 3 or 4 channels: first the span's base offsets and weights (no loads),
+            // then the reads; a span whose texels are all direct reads runs without per-texel
+            // tests.
+            alignas(32) std::ptrdiff_t off[kPointTileW];
+            alignas(32) float wx[kPointTileW], wy[kPointTileW];
+            std::uint8_t direct[kPointTileW];
+            alignas(16) std::int32_t ix[kPointTileW], iy[kPointTileW];
+            bool allDirect = true;
+            // fx, fy ≥ −0.5 (positions are in the image): truncation is safe. Two texels per
+            // SSE2 step, the odd last one alone.
+            const __m128d half = _mm_set1_pd(0.5);
+            int i = 0;
+            for (; i + 2 <= count; i += 2) {
+                const __m128d fx = _mm_sub_pd(_mm_loadu_pd(b.px + i), half), fy = _mm_sub_pd(_mm_loadu_pd(b.py + i), half);
+                const __m128i x0 = _mm_cvttpd_epi32(fx), y0 = _mm_cvttpd_epi32(fy);
+                _mm_storel_epi64(reinterpret_cast<__m128i*>(ix + i), x0);
+                _mm_storel_epi64(reinterpret_cast<__m128i*>(iy + i), y0);
+                _mm_storel_pi(reinterpret_cast<__m64*>(wx + i), _mm_cvtpd_ps(_mm_sub_pd(fx, _mm_cvtepi32_pd(x0))));
+                _mm_storel_pi(reinterpret_cast<__m64*>(wy + i), _mm_cvtpd_ps(_mm_sub_pd(fy, _mm_cvtepi32_pd(y0))));
+            }
+            for (; i < count; ++i) {
+                const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;
+                ix[i] = int(fx);
+                iy[i] = int(fy);
+                wx[i] = float(fx - ix[i]);
+                wy[i] = float(fy - iy[i]);
+            }
+            const std::ptrdiff_t lastOff = (srcEnd - src.pixels.data()) - std::ptrdiff_t(rowStride) - NC - 4;
+            for (i = 0; i < count; ++i) {
+                off[i] = std::ptrdiff_t(iy[i]) * std::ptrdiff_t(rowStride) + std::ptrdiff_t(ix[i]) * NC;
+                // Interior (fx, fy ≥ 0) and the four-float reads of row y0 + 1 end inside the image.
+                direct[i] = b.flags[i] == 2 && off[i] <= lastOff;
+                allDirect &= direct[i] != 0;
+            }
+            const float* const base = src.pixels.data();
+            const auto read = [&](int i) {
+                const float* v00 = base + off[i];
+                const float* v01 = v00 + rowStride;
+                const __m128 ax = _mm_set1_ps(wx[i]), ay = _mm_set1_ps(wy[i]);
+                const __m128 a = _mm_loadu_ps(v00), c = _mm_loadu_ps(v00 + NC);
+                const __m128 d = _mm_loadu_ps(v01), e = _mm_loadu_ps(v01 + NC);
+                const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(c, a)));
+                const __m128 bot = _mm_add_ps(d, _mm_mul_ps(ax, _mm_sub_ps(e, d)));
+                return _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+            };
+            // The last texel of the span with three output channels: three floats only.
+            const auto storeLast = [&](float* o, __m128 r) {
+                alignas(16) float t4[4];
+                _mm_store_ps(t4, r);
+                for (int c = 0; c < NC; ++c) o[c] = t4[c];
+                if (addAlpha) o[3] = 1.0f;
+            };
+            if (allDirect) {
+                const int n4 = outNc == 4 ? count : count - 1;
+                int i = 0;
+                for (; i < n4; ++i, out += outNc) {
+                    _mm_storeu_ps(out, read(i));
+                    if (addAlpha) out[3] = 1.0f;
+                }
+                if (i < count) storeLast(out, read(i));
+                continue;
+            }
+            for (int i = 0; i < count; ++i, out += outNc) {
+                if (direct[i]) {
+                    if (outNc == 4 || i + 1 < count) {
+                        _mm_storeu_ps(out, read(i));
+                        if (addAlpha) out[3] = 1.0f;
+                    } else {
+                        storeLast(out, read(i));
+                    }
+                    continue;
+                }
+                const std::uint8_t flag = b.flags[i];
+                if (flag == 0 || flag == kOffMap) {
+                    for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
+                    empty += flag == 0;
+                    continue;
+                }
+                sampleBilinear(src, srcProj, Vec2(b.px[i], b.py[i]), v);
+                for (int c = 0; c < nc; ++c) out[c] = v[c];
+                if (addAlpha) out[3] = 1.0f;
+            }
+            continue;
+        }
         for (int i = 0; i < count; ++i, out += outNc) {
             const std::uint8_t flag = b.flags[i];
             // Four lanes may be stored when out has four channels or is not the span's last
@@ -784,14 +909,14 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
     if (fastPoint) {
-        const int tilesY = (H + kTile - 1) / kTile;
+        const int tilesY = (H + kPointTileH - 1) / kPointTileH;
         const Mat3* Rp = identity ? nullptr : &R;
         parallelFor(tilesY, 1, options.threads, [&](int t0, int t1) {
             size_t clamped = 0, empty = 0;
             for (int t = t0; t < t1; ++t) {
-                const int ty0 = t * kTile, ty1 = std::min(H, ty0 + kTile);
-                for (int tx0 = 0; tx0 < W; tx0 += kTile) {
-                    const int tx1 = std::min(W, tx0 + kTile);
+                const int ty0 = t * kPointTileH, ty1 = std::min(H, ty0 + kPointTileH);
+                for (int tx0 = 0; tx0 < W; tx0 += kPointTileW) {
+                    const int tx1 = std::min(W, tx0 + kPointTileW);
                     switch (filter) {
                     case Filter::Nearest: fastPointTileAnyNc<Filter::Nearest>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
                     case Filter::Bicubic: fastPointTileAnyNc<Filter::Bicubic>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
