@@ -908,21 +908,16 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
 
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
-    if (fastPoint) {
-        const int tilesY = (H + kPointTileH - 1) / kPointTileH;
-        const Mat3* Rp = identity ? nullptr : &R;
+    // The batch paths: tileW × tileH tiles, rows of tiles in parallel, each chunk of rows with its
+    // own scratch state (made by makeState), progress per tile row, the counts added up at the end.
+    const auto forEachTile = [&](int tileW, int tileH, auto makeState, auto tile) {
+        const int tilesY = (H + tileH - 1) / tileH;
         parallelFor(tilesY, 1, options.threads, [&](int t0, int t1) {
             size_t clamped = 0, empty = 0;
+            auto state = makeState();
             for (int t = t0; t < t1; ++t) {
-                const int ty0 = t * kPointTileH, ty1 = std::min(H, ty0 + kPointTileH);
-                for (int tx0 = 0; tx0 < W; tx0 += kPointTileW) {
-                    const int tx1 = std::min(W, tx0 + kPointTileW);
-                    switch (filter) {
-                    case Filter::Nearest: fastPointTileAnyNc<Filter::Nearest>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
-                    case Filter::Bicubic: fastPointTileAnyNc<Filter::Bicubic>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
-                    default: fastPointTileAnyNc<Filter::Bilinear>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
-                    }
-                }
+                const int ty0 = t * tileH, ty1 = std::min(H, ty0 + tileH);
+                for (int tx0 = 0; tx0 < W; tx0 += tileW) tile(*state, tx0, std::min(W, tx0 + tileW), ty0, ty1, clamped, empty);
                 const int done = rowsDone += ty1 - ty0;
                 options.reporter.step("resample", double(done) / H);
             }
@@ -933,35 +928,30 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
             stats->negativeClamped = clampedTotal;
             stats->emptyTexels = emptyTotal;
         }
+    };
+    if (fastPoint) {
+        const Mat3* Rp = identity ? nullptr : &R;
+        forEachTile(kPointTileW, kPointTileH, [] { return std::make_unique<int>(0); },
+                    [&](int&, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
+            switch (filter) {
+            case Filter::Nearest: fastPointTileAnyNc<Filter::Nearest>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
+            case Filter::Bicubic: fastPointTileAnyNc<Filter::Bicubic>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
+            default: fastPointTileAnyNc<Filter::Bilinear>(dst, src, srcProj, dstProj, Rp, addAlpha, tx0, tx1, ty0, ty1, clamped, empty); break;
+            }
+        });
         return {};
     }
     const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha};
     const auto lookup = [&](const Vec3& d) { return area.lookup(d); };
     if (fastArea) {
-        const int tilesY = (H + kTile - 1) / kTile;
-        parallelFor(tilesY, 1, options.threads, [&](int t0, int t1) {
-            size_t clamped = 0, empty = 0;
-            auto buffers = std::make_unique<AreaBuffers>();
-            for (int t = t0; t < t1; ++t) {
-                const int ty0 = t * kTile, ty1 = std::min(H, ty0 + kTile);
-                for (int tx0 = 0; tx0 < W; tx0 += kTile) {
-                    const int tx1 = std::min(W, tx0 + kTile);
-                    switch (nc) {
-                    case 3: fastAreaTile<3>(dst, area, *buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
-                    case 4: fastAreaTile<4>(dst, area, *buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
-                    default: fastAreaTile<0>(dst, area, *buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
-                    }
-                }
-                const int done = rowsDone += ty1 - ty0;
-                options.reporter.step("resample", double(done) / H);
+        forEachTile(kTile, kTile, [] { return std::make_unique<AreaBuffers>(); },
+                    [&](AreaBuffers& buffers, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
+            switch (nc) {
+            case 3: fastAreaTile<3>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+            case 4: fastAreaTile<4>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+            default: fastAreaTile<0>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
             }
-            clampedTotal += clamped;
-            emptyTotal += empty;
         });
-        if (stats) {
-            stats->negativeClamped = clampedTotal;
-            stats->emptyTexels = emptyTotal;
-        }
         return {};
     }
 
