@@ -31,6 +31,25 @@ double flux(const Image& img, const Projection& p) {
     return f;
 }
 
+// A map that is black but for texel q (1e30) through the area filter: flux out / flux in. Every
+// output value must be finite and non-negative (a fatal failure otherwise).
+double loneFluxRatio(const Projection& src, const Projection& dst, glm::ivec2 q, bool exact) {
+    Image img(src.width(), src.height(), 3, 0.0f);
+    for (int c = 0; c < 3; ++c) img.at(q.x, q.y)[c] = 1e30f;
+    ResampleOptions ro;
+    ro.filter = Filter::Area;
+    ro.exact = exact;
+    auto r = resample(img, src, dst, ro);
+    EXPECT_TRUE(r.ok()) << r.message();
+    if (!r.ok()) return 1e300;
+    for (float v : r->pixels)
+        if (!(std::isfinite(v) && v >= 0)) {
+            ADD_FAILURE() << "a value " << v << " in the output";
+            return 1e300;
+        }
+    return flux(*r, dst) / (1e30 * src.texelSolidAngle(q.x, q.y));
+}
+
 // Texel positions of a source layout at the places where the area filter's footprint is hard to
 // sub-sample, plus a spread of ordinary ones (a fixed pseudo-random sequence).
 std::vector<glm::ivec2> positions(const Projection& p) {
@@ -82,7 +101,11 @@ std::vector<glm::ivec2> positions(const Projection& p) {
 
 TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // Bounds: the worst measured over these positions (both paths agree to the printed digits),
-    // about 1.25× for margin. Measured (docs/reliability.md, issue 6), before → after the
+    // about 1.25× for margin. Since the footprint quads (lib/src/area_quad.h: footprints of at
+    // least 3 source texels integrated exactly over the source's texels, neighbours sharing
+    // edges), latlong → latlong 128×64 keeps the flux to 7.7e-6 (the batch path's float corner
+    // positions; 3.6e-8 on the exact path), and the others move (22.5 → 27.5 %, 23.3 → 22.4 %)
+    // where quads meet sub-sampled texels; the rest is unchanged. Measured (docs/reliability.md, issue 6), before → after the
     // footprint's sample counts from its extent in source pixels and the source texel's size
     // read inside its chart: sphere 96² 332 % → 22.5 %, cube 96² 1200 % → 42.9 %, cube 48²
     // 1200 % → 52.8 %, latlong 64 11.1 % → 11.1 %, cube → latlong 605 % → 23.3 %, sphere →
@@ -93,10 +116,10 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // mass in 2-D), and a sphere map's rim texels (36 %)
     // are read across the rim as whole texels though only part of them is on the disc.
     const std::vector<Pair> pairs = {
-        {Layout::LatLong, 128, Layout::Sphere, 96, 0.28},     // latlong 256×128 → sphere 96²
+        {Layout::LatLong, 128, Layout::Sphere, 96, 0.34},     // latlong 256×128 → sphere 96²
         {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.54},  // → cube of 96² faces
         {Layout::LatLong, 128, Layout::CubeStrip, 48, 0.66},  // → cube of 48² faces
-        {Layout::LatLong, 128, Layout::LatLong, 64, 0.14},    // → latlong 128×64
+        {Layout::LatLong, 128, Layout::LatLong, 64, 1e-4},    // → latlong 128×64 (every footprint a quad)
         {Layout::CubeStrip, 64, Layout::LatLong, 64, 0.29},   // cube 64² faces → latlong 128×64
         {Layout::Sphere, 192, Layout::LatLong, 64, 0.46},     // sphere 192² → latlong 128×64
     };
@@ -112,16 +135,9 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
             int n = 0;
             for (const glm::ivec2 q : positions(**src)) {
                 if (!(**src).texelValid(q.x, q.y)) continue;
-                Image img(ss.x, ss.y, 3, 0.0f);
-                for (int c = 0; c < 3; ++c) img.at(q.x, q.y)[c] = 1e30f;
-                ResampleOptions ro;
-                ro.filter = Filter::Area;
-                ro.exact = exact;
-                auto r = resample(img, **src, **dst, ro);
-                ASSERT_TRUE(r.ok()) << r.message();
-                for (float v : r->pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0);
-                const double in = 1e30 * (**src).texelSolidAngle(q.x, q.y), out = flux(*r, **dst);
-                const double err = std::abs(out / in - 1);
+                double ratio;
+                ASSERT_NO_FATAL_FAILURE(ratio = loneFluxRatio(**src, **dst, q, exact));
+                const double err = std::abs(ratio - 1);
                 if (err > worst) worst = err, worstAt = q;
                 ++n;
             }
@@ -136,4 +152,65 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
         }
     }
     std::printf("lone texel: worst flux error %.3g\n", worstAll);
+}
+
+// The footprint quads keep a lone texel's flux exactly where every footprint around it is a quad:
+// reductions of 4:1 and more per axis, at positions away from a latlong's poles, a sphere map's
+// rim and a cube's edges (where sub-samples take over: the test above). Bound: the batch path's
+// corner positions carry the float kernels' error (dirsToPixelsWithin, 1e-3 px at most; ~1e-5
+// px at these sizes), which moves a quad's area and so the ratio of a texel's flux to its
+// footprint's solid angle by about that much over ~4 px: 1e-4 leaves room above the worst
+// measured (printed). Between layouts the map bends across footprints this large (7° texels):
+// latlong → sphere 32² and cube → latlong 64×32 send many to the sub-samples (fairQuadArea's
+// bend test) and keep a lone texel's flux to 6.7 % and 4.9 % only, so they are not here.
+TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
+    struct Q {
+        Layout from;
+        int fromN;
+        Layout to;
+        int toN;
+    };
+    const std::vector<Q> pairs = {
+        {Layout::LatLong, 128, Layout::LatLong, 32},   // 256×128 → 64×32
+        {Layout::CubeStrip, 64, Layout::CubeStrip, 16},
+        {Layout::Sphere, 192, Layout::Sphere, 48},
+    };
+    double worstAll = 0;
+    for (const Q& pr : pairs) {
+        const glm::ivec2 ss = layoutSizeFor(pr.from, pr.fromN), ds = layoutSizeFor(pr.to, pr.toN);
+        auto src = makeProjection(pr.from, ss.x, ss.y);
+        auto dst = makeProjection(pr.to, ds.x, ds.y);
+        ASSERT_TRUE(src.ok() && dst.ok());
+        // Positions on a grid, kept where the direction is away from the special places.
+        std::vector<glm::ivec2> at;
+        for (int y = 3; y < ss.y; y += ss.y / 9)
+            for (int x = 5; x < ss.x; x += ss.x / 7) {
+                const auto d = (**src).pixelToDir(Vec2(x + 0.5, y + 0.5));
+                if (!d || std::abs(d->y) > 0.8) continue;                         // latlong poles
+                if (pr.from == Layout::Sphere && std::hypot(x + 0.5 - ss.x / 2.0, y + 0.5 - ss.y / 2.0) > 0.8 * ss.x / 2)
+                    continue;                                                      // the disc's rim
+                if (pr.from == Layout::CubeStrip || pr.to == Layout::CubeStrip) {  // cube edges
+                    const double m = std::max({std::abs(d->x), std::abs(d->y), std::abs(d->z)});
+                    int near = 0;
+                    for (double c : {d->x, d->y, d->z}) near += std::abs(c) > 0.8 * m;
+                    if (near > 1) continue;
+                }
+                if (pr.to == Layout::Sphere && d->z < -0.6) continue;  // the destination's rim
+                at.push_back({x, y});
+            }
+        double worst = 0;
+        for (bool exact : {false, true})
+            for (const glm::ivec2 q : at) {
+                double ratio;
+                ASSERT_NO_FATAL_FAILURE(ratio = loneFluxRatio(**src, **dst, q, exact));
+                worst = std::max(worst, std::abs(ratio - 1));
+            }
+        std::printf("quads: lone texel %s %d → %s %d: %zu positions × 2 paths, worst flux error %.3g\n",
+                    std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
+                    at.size(), worst);
+        EXPECT_GT(at.size(), 10u);
+        EXPECT_LT(worst, 1e-4) << layoutName(pr.from) << " → " << layoutName(pr.to);
+        worstAll = std::max(worstAll, worst);
+    }
+    std::printf("quads: worst flux error %.3g\n", worstAll);
 }

@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "area_quad.h"
 #include "sphmap/parallel.h"
 
 namespace sphmap {
@@ -397,6 +398,12 @@ struct AreaContext {
     bool identity;
     int maxSub;
     bool addAlpha;
+    // The exact box integral over footprint quads (area_quad.h): the source's texel solid
+    // angles, and the width by which its x wraps (a latlong's; 0 for the others).
+    const area::SourceOmega* omega;  // set for Filter::Area
+    double wrapW;
+    bool oneChart;  // the source is one chart (not a cube): every position's chart is `whole`
+    Chart whole;
     std::optional<Vec2> lookup(const Vec3& d) const {
         // A position outside the source image has no data (a mirror ball partly out of the
         // photo): never read the clamped border instead.
@@ -528,6 +535,86 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
     capCounts(nx, ny);
 }
 
+// ---- The footprint quad (area_quad.h): where the destination texel covers at least a source
+// texel and the map is close to linear across it, the box integral over the quad of its corners'
+// source positions replaces the sub-samples: exact for the source's texels as constant squares,
+// its cost set by the quad's perimeter, and the quads of neighbouring texels tile the source.
+constexpr double kQuadMaxExtent = 1024;
+constexpr int kQuadBlock = 16;  // texels per side of the blocks that share a table (a tile has 16)
+// The corners' and centres' positions on the batch path may be this far from dirToPixel's
+// (Projection::dirsToPixelsWithin): a mean over at least a texel moves by less than 1e-3 of the
+// step between neighbouring texels.
+constexpr double kAreaTolerancePx = 1e-3;  // source pixels: longer sides go to the sub-samples
+
+// The quad of a texel's corners (positions and charts in the grid's order 00, 10, 01, 11) and
+// centre, as quadIntegral takes it (00, 10, 11, 01, a latlong's seam unwrapped near corner 00):
+// its signed area when it is a fair stand-in for the footprint (area::fairQuadArea), else 0.
+inline double footprintQuad(const AreaContext& a, const double px[4], const double py[4], const Chart ch[4], double cx,
+                            double cy, const Chart& cc, double qx[4], double qy[4]) {
+    for (int k = 0; k < 4; ++k)
+        if (!sameChart(ch[k], cc)) return 0;
+    qx[0] = px[0], qx[1] = px[1], qx[2] = px[3], qx[3] = px[2];
+    qy[0] = py[0], qy[1] = py[1], qy[2] = py[3], qy[3] = py[2];
+    double maxExtent = std::min(kQuadMaxExtent, double(std::min(cc.x1 - cc.x0, cc.y1 - cc.y0)));
+    if (a.wrapW > 0) {
+        for (int k = 1; k < 4; ++k) qx[k] = area::unwrapNear(qx[k], qx[0], a.wrapW);
+        cx = area::unwrapNear(cx, qx[0], a.wrapW);
+        maxExtent = std::min(maxExtent, 0.25 * a.wrapW);
+    }
+    return area::fairQuadArea(qx, qy, cx, cy, maxExtent);
+}
+
+// The footprint's mean from its quad's integrals acc (quadIntegral's, over table t): false when its solid
+// angle is not positive (no source texel with data under it).
+inline bool quadMean(const AreaContext& a, const area::QuadTable& t, const double* acc, double areaSign, float* out) {
+    const int nc = a.src.channels;
+    const double om = acc[nc] * areaSign;
+    if (!(om > 0)) return false;
+    for (int c = 0; c < nc; ++c) out[c] = std::clamp(float(acc[c] * areaSign / om), t.lo[c], t.hi[c]);
+    if (a.addAlpha) out[3] = 1.0f;
+    return true;
+}
+
+// A window of source pixels over the quads with x from lo to hi and y from bo to to.
+inline void quadWindow(const AreaContext& a, double lo, double hi, double bo, double to, int& x0, int& x1, int& y0, int& y1) {
+    x0 = int(std::floor(lo));
+    x1 = std::max(x0 + 1, int(std::ceil(hi)));
+    if (a.wrapW <= 0) {
+        x0 = std::clamp(x0, 0, a.src.width - 1);
+        x1 = std::clamp(x1, x0 + 1, a.src.width);
+    }
+    y0 = std::clamp(int(std::floor(bo)), 0, a.src.height - 1);
+    y1 = std::clamp(int(std::ceil(to)), y0 + 1, a.src.height);
+}
+
+// The exact path's quad for texel (x, y): true when written.
+bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* out) {
+    if (!a.dstProj.texelValid(x, y)) return false;
+    double px[4], py[4];
+    Chart ch[4];
+    for (int k = 0; k < 4; ++k) {
+        const auto d = a.dstProj.pixelToDir(Vec2(x + (k & 1), y + (k >> 1)));
+        const auto q = d ? a.lookup(*d) : std::nullopt;
+        if (!q) return false;
+        px[k] = q->x;
+        py[k] = q->y;
+        ch[k] = a.srcProj.chartAt(*q);
+    }
+    const auto d = a.dstProj.pixelToDir(Vec2(x + 0.5, y + 0.5));
+    const auto c = d ? a.lookup(*d) : std::nullopt;
+    if (!c) return false;
+    double qx[4], qy[4];
+    const double ar = footprintQuad(a, px, py, ch, c->x, c->y, a.srcProj.chartAt(*c), qx, qy);
+    if (ar == 0) return false;
+    int x0, x1, y0, y1;
+    quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
+               std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), x0, x1, y0, y1);
+    area::buildTable(t, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
+    double acc[kMaxChannels + 1];
+    area::quadIntegral(t, qx, qy, acc);
+    return quadMean(a, t, acc, ar > 0 ? 1.0 : -1.0, out);
+}
+
 // Integrates the source over destination texel (x, y) with nx × ny sub-samples weighted by the
 // destination's solid angle; writes out only where the texel is on the map.
 void areaIntegrate(const AreaContext& a, int x, int y, int nx, int ny, float* out, size_t& clamped, size_t& empty) {
@@ -608,12 +695,24 @@ struct AreaBuffers {
     double dx[kAreaBatch], dy[kAreaBatch], dz[kAreaBatch], px[kAreaBatch], py[kAreaBatch];
     std::uint8_t valid[kAreaBatch], flags[kAreaBatch];
     // Corner directions of the tile's current row (top, bottom: count + 1 each) and the centres.
-    double cx[2][kTile + 1], cy[2][kTile + 1], cz[2][kTile + 1];
-    std::uint8_t cv[2][kTile + 1];
-    // The corners' source positions, flags (dirsToPixels's) and charts.
-    double cpx[2][kTile + 1], cpy[2][kTile + 1];
-    std::uint8_t cfl[2][kTile + 1];
-    Chart cch[2][kTile + 1];
+    double cx[kTile + 1][kTile + 1], cy[kTile + 1][kTile + 1], cz[kTile + 1][kTile + 1];
+    std::uint8_t cv[kTile + 1][kTile + 1];
+    // The corners' source positions, flags (dirsToPixels's) and charts, every row of the tile.
+    double cpx[kTile + 1][kTile + 1], cpy[kTile + 1][kTile + 1];
+    std::uint8_t cfl[kTile + 1][kTile + 1];
+    Chart cch[kTile + 1][kTile + 1];
+    // The centres' destination validity and source positions and flags, every row of the tile.
+    double gpx[kTile][kTile], gpy[kTile][kTile];
+    std::uint8_t gvl[kTile][kTile], gfl[kTile][kTile];
+    // Texels integrated over their footprint quad (area_quad.h), their values, and the table.
+    std::uint8_t quad[kTile][kTile];  // 0 no, 1 / 2 its signed area > 0 / < 0
+    double qarea[kTile][kTile];
+    float qval[kTile][kTile][kMaxChannels];
+    double ux[kTile + 1][kTile + 1];  // the corners' x in the tile's frame (a latlong's seam unwrapped)
+    // The edges' integrals: along corner rows (r, i) → (r, i + 1) and columns (r, i) → (r + 1, i).
+    double eh[kTile + 1][kTile][kMaxChannels + 1], ev[kTile][kTile + 1][kMaxChannels + 1];
+    std::uint8_t ehDone[kTile + 1][kTile], evDone[kTile + 1][kTile + 1];
+    area::QuadTable table, own;  // a block's, a lone quad's
     int nx[kTile], ny[kTile];
     // The 5 × (4·count + 1) lattice at quarter-texel steps over one tile row, for texels
     // stretched more than 2:1 (texelAngularExtent with grid 4).
@@ -671,21 +770,141 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         std::copy_n(b.cy[r], count + 1, b.dy);
         std::copy_n(b.cz[r], count + 1, b.dz);
         rotate(count + 1);
-        srcProj.dirsToPixels(count + 1, b.dx, b.dy, b.dz, b.cpx[r], b.cpy[r], b.cfl[r]);
+        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count + 1, b.dx, b.dy, b.dz, b.cpx[r], b.cpy[r], b.cfl[r]);
         for (int i = 0; i <= count; ++i)
-            if (b.cv[r][i] && b.cfl[r][i]) b.cch[r][i] = srcProj.chartAt(Vec2(b.cpx[r][i], b.cpy[r][i]));
+            if (b.cv[r][i] && b.cfl[r][i]) b.cch[r][i] = a.oneChart ? a.whole : srcProj.chartAt(Vec2(b.cpx[r][i], b.cpy[r][i]));
     };
-    cornerRow(0, ty0);
-    for (int y = ty0; y < ty1; ++y) {
-        const int top = (y - ty0) & 1, bot = top ^ 1;
-        cornerRow(bot, y + 1);
-        // The centres' source positions, for the source's resolution there.
-        dstProj.rowToDirs(tx0 + 0.5, 1.0, y + 0.5, count, b.dx, b.dy, b.dz, b.valid);
+    const int rows = ty1 - ty0;
+    for (int r = 0; r <= rows; ++r) cornerRow(r, ty0 + r);
+    // The centres' source positions (the source's resolution there, the quads' bend).
+    for (int r = 0; r < rows; ++r) {
+        dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r + 0.5, count, b.dx, b.dy, b.dz, b.gvl[r]);
         rotate(count);
-        srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.gpx[r], b.gpy[r], b.gfl[r]);
+    }
+    // The footprint quads: which texels, the window of source pixels under them all, the table,
+    // the edges' integrals (each shared by the two texels on either side), the means.
+    const bool wrap = a.wrapW > 0;
+    double ref = 0;
+    bool haveRef = false;
+    for (int r = 0; r <= rows; ++r)
+        for (int i = 0; i <= count; ++i) {
+            // One frame for the tile: a latlong's corners moved by whole widths near the first.
+            double x = b.cpx[r][i];
+            if (wrap && b.cv[r][i] && b.cfl[r][i]) {
+                if (!haveRef) ref = x, haveRef = true;
+                x = area::unwrapNear(x, ref, a.wrapW);
+            }
+            b.ux[r][i] = x;
+        }
+    for (int r = 0; r < rows; ++r)
+        for (int i = 0; i < count; ++i) {
+            b.quad[r][i] = 0;
+            if (!(b.gvl[r][i] && b.gfl[r][i] && b.cv[r][i] && b.cv[r][i + 1] && b.cv[r + 1][i] && b.cv[r + 1][i + 1] &&
+                  b.cfl[r][i] && b.cfl[r][i + 1] && b.cfl[r + 1][i] && b.cfl[r + 1][i + 1]))
+                continue;
+            const double px[4] = {b.ux[r][i], b.ux[r][i + 1], b.ux[r + 1][i], b.ux[r + 1][i + 1]};
+            const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
+            const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
+            const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
+            double qx[4], qy[4];
+            const double ar = footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy);
+            if (ar == 0) continue;
+            // A quad across the tile frame's cut (its corners unwrapped apart) is integrated on
+            // its own: its edges are not its neighbours'.
+            const bool own = qx[1] != px[1] || qx[2] != px[3] || qx[3] != px[2];
+            b.quad[r][i] = std::uint8_t((ar > 0 ? 1 : 2) + (own ? 2 : 0));
+            b.qarea[r][i] = own ? 0 : std::abs(ar);
+        }
+    // Per block of kQuadBlock² texels: one table over its quads, unless their window is much
+    // larger than they are (quads spread over a wide region near a latlong's pole): then one per
+    // quad. The edges on a block's border are integrated again with the next block's table (an
+    // open edge's integral depends on the table's origin; a closed quad's does not).
+    const int S = src.channels + 1;
+    for (int br = 0; br < rows; br += kQuadBlock)
+        for (int bi = 0; bi < count; bi += kQuadBlock) {
+            const int r1 = std::min(rows, br + kQuadBlock), i1 = std::min(count, bi + kQuadBlock);
+            double lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300, sumArea = 0;
+            for (int r = br; r < r1; ++r)
+                for (int i = bi; i < i1; ++i) {
+                    if (b.quad[r][i] == 0 || b.quad[r][i] > 2) continue;
+                    sumArea += b.qarea[r][i];
+                    for (int dr = 0; dr < 2; ++dr)
+                        for (int di = 0; di < 2; ++di) {
+                            lo = std::min(lo, b.ux[r + dr][i + di]);
+                            hi = std::max(hi, b.ux[r + dr][i + di]);
+                            bo = std::min(bo, b.cpy[r + dr][i + di]);
+                            to = std::max(to, b.cpy[r + dr][i + di]);
+                        }
+                }
+            int x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+            if (sumArea > 0) quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
+            const bool shared = sumArea > 0 && double(x1 - x0) * (y1 - y0) <= 8.0 * sumArea + 1024.0;
+            if (shared) {
+                area::buildTable(b.table, src, *a.omega, x0, x1, y0, y1, wrap);
+                for (int r = br; r <= r1; ++r) std::fill_n(b.ehDone[r] + bi, i1 - bi + 1, 0), std::fill_n(b.evDone[r] + bi, i1 - bi + 1, 0);
+            }
+            // Edge from corner (r, i) to (r2, i2), integrated once into `store` (`done` set).
+            const auto edge = [&](std::uint8_t& done, double* store, int r, int i, int r2, int i2) -> const double* {
+                if (!done) {
+                    std::fill_n(store, S, 0.0);
+                    area::edgeIntegral(b.table, b.ux[r][i], b.cpy[r][i], b.ux[r2][i2], b.cpy[r2][i2], store);
+                    done = 1;
+                }
+                return store;
+            };
+            const auto hEdge = [&](int r, int i) { return edge(b.ehDone[r][i], b.eh[r][i], r, i, r, i + 1); };
+            const auto vEdge = [&](int r, int i) { return edge(b.evDone[r][i], b.ev[r][i], r, i, r + 1, i); };
+            for (int r = br; r < r1; ++r)
+                for (int i = bi; i < i1; ++i) {
+                    if (!b.quad[r][i]) continue;
+                    double acc[kMaxChannels + 1];
+                    const double sign = (b.quad[r][i] & 1) ? 1.0 : -1.0;
+                    if (b.quad[r][i] > 2) {
+                        const double px[4] = {b.cpx[r][i], b.cpx[r][i + 1], b.cpx[r + 1][i], b.cpx[r + 1][i + 1]};
+                        const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
+                        const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
+                        double qx[4], qy[4];
+                        footprintQuad(a, px, py, ch, b.gpx[r][i], b.gpy[r][i], ch[0], qx, qy);
+                        int wx0, wx1, wy0, wy1;
+                        quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
+                                   std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), wx0,
+                                   wx1, wy0, wy1);
+                        area::buildTable(b.own, src, *a.omega, wx0, wx1, wy0, wy1, wrap);
+                        area::quadIntegral(b.own, qx, qy, acc);
+                        if (!quadMean(a, b.own, acc, sign, b.qval[r][i])) b.quad[r][i] = 0;
+                        continue;
+                    } else if (shared) {
+                        // 00 → 10 → 11 → 01 → 00.
+                        const double *h0 = hEdge(r, i), *v1 = vEdge(r, i + 1), *h1 = hEdge(r + 1, i), *v0 = vEdge(r, i);
+                        for (int c = 0; c < S; ++c) acc[c] = h0[c] + v1[c] - h1[c] - v0[c];
+                    } else {
+                        const double qx[4] = {b.ux[r][i], b.ux[r][i + 1], b.ux[r + 1][i + 1], b.ux[r + 1][i]};
+                        const double qy[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i + 1], b.cpy[r + 1][i]};
+                        int wx0, wx1, wy0, wy1;
+                        quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
+                                   std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), wx0,
+                                   wx1, wy0, wy1);
+                        area::buildTable(b.table, src, *a.omega, wx0, wx1, wy0, wy1, wrap);
+                        area::quadIntegral(b.table, qx, qy, acc);
+                    }
+                    if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.quad[r][i] = 0;
+                }
+        }
+    for (int y = ty0; y < ty1; ++y) {
+        const int top = y - ty0, bot = top + 1;
+        std::copy_n(b.gvl[top], count, b.valid);
+        std::copy_n(b.gpx[top], count, b.px);
+        std::copy_n(b.gpy[top], count, b.py);
+        std::copy_n(b.gfl[top], count, b.flags);
         bool anyStretched = false;
         for (int i = 0; i < count; ++i) {
             const int x = tx0 + i;
+            if (b.quad[top][i]) {
+                b.nx[i] = b.ny[i] = -2;  // integrated over its quad above
+                b.stretched[i] = 0;
+                continue;
+            }
             const bool ordinary = b.valid[i] && b.flags[i] != 0 && b.cv[top][i] && b.cv[top][i + 1] && b.cv[bot][i] &&
                                   b.cv[bot][i + 1];
             if (ordinary) {
@@ -770,6 +989,12 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         // Runs of ordinary texels with equal counts: one batch of sub-sample positions each.
         for (int i = 0; i < count;) {
             const int nx = b.nx[i], ny = b.ny[i];  // nx·ny ≤ kAreaBatch (capCounts)
+            if (nx == -2) {  // its quad's mean
+                float* out = dst.at(tx0 + i, y);
+                for (int c = 0; c < outNc; ++c) out[c] = b.qval[top][i][c];
+                ++i;
+                continue;
+            }
             if (nx < 0) {  // off the map
                 zero(dst.at(tx0 + i, y));
                 ++i;
@@ -941,10 +1166,21 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
         });
         return {};
     }
-    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha};
+    std::optional<area::SourceOmega> omega;
+    if (filter == Filter::Area) omega.emplace(srcProj, options.threads);
+    const Layout sl = srcProj.layout();
+    const bool oneChart = !(sl == Layout::CubeStrip || sl == Layout::CrossH || sl == Layout::CrossV || sl == Layout::CubeFaces);
+    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega ? &*omega : nullptr,
+                           sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart,
+                           srcProj.chartAt(Vec2(0.5, 0.5))};
     const auto lookup = [&](const Vec3& d) { return area.lookup(d); };
     if (fastArea) {
-        forEachTile(kTile, kTile, [] { return std::make_unique<AreaBuffers>(); },
+        forEachTile(kTile, kTile, [] {
+                        // ~1.7 MB of scratch per thread, kept (fresh pages cost more than the tiles).
+                        thread_local std::unique_ptr<AreaBuffers> kept;
+                        if (!kept) kept.reset(new AreaBuffers);
+                        return kept.get();
+                    },
                     [&](AreaBuffers& buffers, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
             switch (nc) {
             case 3: fastAreaTile<3>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
@@ -958,6 +1194,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     parallelFor(H, 8, options.threads, [&](int y0, int y1) {
         size_t clamped = 0, empty = 0;
         float v[kMaxChannels];
+        area::QuadTable table;
         for (int y = y0; y < y1; ++y) {
             for (int x = 0; x < W; ++x) {
                 float* out = dst.at(x, y);
@@ -976,6 +1213,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
                     if (addAlpha) out[3] = 1.0f;
                     continue;
                 }
+                if (quadTexel(area, x, y, table, out)) continue;
                 int nx, ny;
                 areaCounts(area, x, y, nx, ny);
                 areaIntegrate(area, x, y, nx, ny, out, clamped, empty);
