@@ -105,7 +105,11 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // least 3 source texels integrated exactly over the source's texels, neighbours sharing
     // edges), latlong → latlong 128×64 keeps the flux to 7.7e-6 (the batch path's float corner
     // positions; 3.6e-8 on the exact path), and the others move (22.5 → 27.5 %, 23.3 → 22.4 %)
-    // where quads meet sub-sampled texels; the rest is unchanged. Measured (docs/reliability.md, issue 6), before → after the
+    // where quads meet sub-sampled texels; the rest is unchanged. Sphere 192² → 48² (added):
+    // a rim texel was lost whole (−100 %): an output texel cut by the disc's edge took its
+    // sub-sample count from the source's rim texel's longer angular side (radial, long), one
+    // sub-sample for a footprint 4 source texels across; its corners on the map now set the
+    // count (areaCounts), and the worst is 49.9 % (reads across the source's rim). Measured (docs/reliability.md, issue 6), before → after the
     // footprint's sample counts from its extent in source pixels and the source texel's size
     // read inside its chart: sphere 96² 332 % → 22.5 %, cube 96² 1200 % → 42.9 %, cube 48²
     // 1200 % → 52.8 %, latlong 64 11.1 % → 11.1 %, cube → latlong 605 % → 23.3 %, sphere →
@@ -122,6 +126,7 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
         {Layout::LatLong, 128, Layout::LatLong, 64, 1e-4},    // → latlong 128×64 (every footprint a quad)
         {Layout::CubeStrip, 64, Layout::LatLong, 64, 0.29},   // cube 64² faces → latlong 128×64
         {Layout::Sphere, 192, Layout::LatLong, 64, 0.46},     // sphere 192² → latlong 128×64
+        {Layout::Sphere, 192, Layout::Sphere, 48, 0.62},      // sphere 192² → 48²: rim texels, see above
     };
     double worstAll = 0;
     for (const Pair& pr : pairs) {

@@ -509,14 +509,13 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
         // The corners in the source, where all four are on both maps.
         double px[4], py[4];
         Chart ch[4];
-        bool all = true;
-        for (int k = 0; k < 4 && all; ++k) {
+        bool all = true, on[4];
+        for (int k = 0; k < 4; ++k) {
             const auto d = dstProj.pixelToDir(Vec2(x + (k & 1), y + (k >> 1)));
             const auto q = d ? a.lookup(*d) : std::nullopt;
-            if (!q) {
-                all = false;
-                break;
-            }
+            on[k] = q.has_value();
+            all &= on[k];
+            if (!q) continue;
             px[k] = q->x;
             py[k] = q->y;
             ch[k] = a.srcProj.chartAt(*q);
@@ -525,6 +524,17 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
         if (all) {
             if (pixelExtents(a.srcProj, px, py, ch, ex, ey)) raiseToPixelCounts(ex, ey, a.maxSub, nx, ny);
             else raiseAcrossCharts(e, a.srcProj, sx, sy, a.maxSub, nx, ny);
+        } else {
+            // Cut by the map's edge (a disc's rim): twice the farthest corner on the map from the
+            // centre, in source pixels of the centre's chart, stands for the extent. The angular
+            // rule alone measures a sphere map source by its rim texels' longer side, which is
+            // radial and long, and took one sub-sample for a footprint 4 source texels across: a
+            // lone rim texel lost all its flux (sphere 192² → 48²).
+            const Chart cc = a.srcProj.chartAt(*p);
+            double far = 0;
+            for (int k = 0; k < 4; ++k)
+                if (on[k] && sameChart(ch[k], cc)) far = std::max(far, std::hypot(px[k] - p->x, py[k] - p->y));
+            if (far > 0 && std::isfinite(far)) raiseToPixelCounts(2 * far, 2 * far, a.maxSub, nx, ny);
         }
     }
     if (!dstProj.texelValid(x, y)) {
