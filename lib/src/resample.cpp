@@ -545,16 +545,16 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
     capCounts(nx, ny);
 }
 
-// ---- The footprint quad (area_quad.h): where the destination texel covers at least a source
-// texel and the map is close to linear across it, the box integral over the quad of its corners'
+// ---- The footprint quad (area_quad.h): where the destination texel covers at least 3 source
+// texels and the map is close to linear across it, the box integral over the quad of its corners'
 // source positions replaces the sub-samples: exact for the source's texels as constant squares,
 // its cost set by the quad's perimeter, and the quads of neighbouring texels tile the source.
-constexpr double kQuadMaxExtent = 1024;
-constexpr int kQuadBlock = 16;  // texels per side of the blocks that share a table (a tile has 16)
+constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to the sub-samples
+constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
 // The corners' and centres' positions on the batch path may be this far from dirToPixel's
-// (Projection::dirsToPixelsWithin): a mean over at least a texel moves by less than 1e-3 of the
+// (Projection::dirsToPixelsWithin): a mean over at least 3 texels moves by less than 1e-3 of the
 // step between neighbouring texels.
-constexpr double kAreaTolerancePx = 1e-3;  // source pixels: longer sides go to the sub-samples
+constexpr double kAreaTolerancePx = 1e-3;
 
 // The quad of a texel's corners (positions and charts in the grid's order 00, 10, 01, 11) and
 // centre, as quadIntegral takes it (00, 10, 11, 01, a latlong's seam unwrapped near corner 00):
@@ -574,8 +574,8 @@ inline double footprintQuad(const AreaContext& a, const double px[4], const doub
     return area::fairQuadArea(qx, qy, cx, cy, maxExtent);
 }
 
-// The footprint's mean from its quad's integrals acc (quadIntegral's, over table t): false when its solid
-// angle is not positive (no source texel with data under it).
+// The footprint's mean from its quad's integrals acc (quadIntegral's, over table t): false when
+// its solid angle is not positive (no source texel with data under it).
 inline bool quadMean(const AreaContext& a, const area::QuadTable& t, const double* acc, double areaSign, float* out) {
     const int nc = a.src.channels;
     const double om = acc[nc] * areaSign;
