@@ -37,16 +37,42 @@ find_package(CLI11 REQUIRED)
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 
-# ---- libsphmap: every .cpp under lib/src (adding a layout or kernel touches no list here)
+# ---- libsphmap_io.so: the one file that uses OpenImageIO, a module opened with dlopen on the
+# first image read or write (lib/src/io/io_module.h). Linking OIIO into the programs cost every
+# run ~0.3 s of CPU in the dynamic loader (docs/reliability.md, "Start-up"). It links nothing of
+# libsphmap: whatever state the I/O needs (the temporary-file registry that SIGINT cleans up,
+# OCIO's colour conversion) stays in the program, once.
+set(SPHMAP_IO_MODULE_SOURCE ${CMAKE_SOURCE_DIR}/lib/src/io/oiio_module.cpp)
+add_library(sphmap_io MODULE ${SPHMAP_IO_MODULE_SOURCE})
+set_target_properties(sphmap_io PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin  # beside sphmap and sphmap-view
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(sphmap_io PRIVATE ${CMAKE_SOURCE_DIR}/lib/src)
+target_link_libraries(sphmap_io PRIVATE OpenImageIO::OpenImageIO)
+target_compile_options(sphmap_io PRIVATE -Wall -Wextra -O3)
+if(NOT SPHMAP_SANITIZE)
+  # Every symbol resolved at link time: the module must not lean on the program's symbols.
+  target_link_options(sphmap_io PRIVATE -Wl,-z,defs)
+endif()
+
+# ---- libsphmap: every .cpp under lib/src (adding a layout or kernel touches no list here),
+# except the I/O module's
 file(GLOB_RECURSE SPHMAP_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/src/*.cpp)
+list(REMOVE_ITEM SPHMAP_LIB_SOURCES ${SPHMAP_IO_MODULE_SOURCE})
 add_library(sphmap STATIC ${SPHMAP_LIB_SOURCES})
 target_include_directories(sphmap PUBLIC ${CMAKE_SOURCE_DIR}/lib/include PRIVATE ${CMAKE_SOURCE_DIR}/lib/src)
 target_link_libraries(sphmap
-  PUBLIC glm::glm Threads::Threads
-  PRIVATE OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
+  PUBLIC glm::glm Threads::Threads ${CMAKE_DL_LIBS}
+  PRIVATE OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
 target_include_directories(sphmap PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sphmap PRIVATE -Wall -Wextra -O3)
 target_compile_definitions(sphmap PUBLIC GLM_FORCE_XYZW_ONLY)
+# The loader looks beside the running program first, then here (the tests and benchmarks run
+# from other folders of the build); SPHMAP_IO_MODULE overrides both.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/src/io/io_loader.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SPHMAP_IO_MODULE_BUILD_PATH=\"$<TARGET_FILE:sphmap_io>\"")
+# Whatever links libsphmap gets the module built too.
+add_dependencies(sphmap sphmap_io)
 
 # ---- the sphmap command: main.cpp + one file per subcommand (self-registering)
 file(GLOB SPHMAP_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)

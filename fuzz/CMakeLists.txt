@@ -26,7 +26,11 @@ find_package(Threads REQUIRED)
 
 set(SAN -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 file(GLOB_RECURSE LIB_SOURCES CONFIGURE_DEPENDS ${SPHMAP_ROOT}/lib/src/*.cpp)
+# The I/O module's code (lib/src/io/oiio_module.cpp, a dlopen'd module in the main build) is
+# linked in here: SPHMAP_IO_STATIC makes io_loader.cpp use it directly, so the fuzzer's coverage
+# reaches it and nothing is opened at run time.
 add_library(sphmap_fuzzlib STATIC ${LIB_SOURCES})
+target_compile_definitions(sphmap_fuzzlib PRIVATE SPHMAP_IO_STATIC)
 target_include_directories(sphmap_fuzzlib PUBLIC ${SPHMAP_ROOT}/lib/include PRIVATE ${SPHMAP_ROOT}/lib/src ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(sphmap_fuzzlib PUBLIC GLM_FORCE_XYZW_ONLY)
 target_compile_options(sphmap_fuzzlib PUBLIC ${SAN} -fsanitize=fuzzer-no-link)

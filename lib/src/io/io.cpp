@@ -1,8 +1,8 @@
-// Every image read and write, through OpenImageIO. Writes go to a temporary file beside the
-// destination and are renamed over it only when complete.
+// Every image read and write. OpenImageIO itself is in libsphmap_io.so, opened on the first read
+// or write (io_module.h, io_loader.cpp); this file keeps every policy: checks, colour, the pixel
+// limit, temporary files. Writes go to a temporary file beside the destination and are renamed
+// over it only when complete.
 #include "sphmap/io.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <atomic>
@@ -17,13 +17,10 @@
 #include <unistd.h>
 
 #include "sphmap/color.h"
+#include "io/io_module.h"
 #include "io/temp_files.h"
 
 namespace fs = std::filesystem;
-using OIIO::ImageInput;
-using OIIO::ImageOutput;
-using OIIO::ImageSpec;
-using OIIO::TypeDesc;
 
 namespace sphmap {
 
@@ -35,47 +32,47 @@ std::string lowerExtension(const std::string& path) {
     return ext;
 }
 
-std::optional<double> floatAttr(const ImageSpec& spec, std::initializer_list<const char*> names) {
-    for (const char* n : names) {
-        if (const OIIO::ParamValue* p = spec.find_attribute(n)) {
-            const TypeDesc t = p->type();
-            if (t.basetype == TypeDesc::STRING) continue;
-            const double v = spec.get_float_attribute(n, NAN);
-            if (std::isfinite(v) && v > 0) return v;
-        }
-    }
+std::optional<Layout> layoutFromHeader(const iomod::Header& h) {
+    if (!h.sphmapLayout.empty())
+        if (auto l = parseLayout(h.sphmapLayout)) return l;
+    if (h.textureFormat == "LatLong Environment") return Layout::LatLong;
+    if (h.textureFormat == "CubeFace Environment") return Layout::CubeStrip;
     return std::nullopt;
 }
 
-std::optional<Layout> layoutFromSpec(const ImageSpec& spec) {
-    const std::string own = spec.get_string_attribute("sphmap:layout");
-    if (!own.empty())
-        if (auto l = parseLayout(own)) return l;
-    const std::string tf = spec.get_string_attribute("textureformat");
-    if (tf == "LatLong Environment") return Layout::LatLong;
-    if (tf == "CubeFace Environment") return Layout::CubeStrip;
-    return std::nullopt;
-}
-
-FileInfo infoFromSpec(const std::string& path, const ImageInput& in, const ImageSpec& spec) {
+FileInfo infoFromHeader(const std::string& path, const iomod::Header& h) {
     FileInfo info;
     info.path = path;
-    info.format = in.format_name();
-    info.pixelType = spec.format.c_str();
-    info.bitsPerSample = spec.get_int_attribute("oiio:BitsPerSample", int(spec.format.size() * 8));
-    info.fileChannels = spec.nchannels;
-    info.width = spec.width;
-    info.height = spec.height;
-    info.tiled = spec.tile_width > 0;
-    info.subimages = spec.get_int_attribute("oiio:subimages", 1);
-    info.layoutAttribute = layoutFromSpec(spec);
-    info.exposureTime = floatAttr(spec, {"ExposureTime", "Exif:ExposureTime"});
-    info.focalLengthMm = floatAttr(spec, {"Exif:FocalLength", "FocalLength"});
-    info.focalLength35mm = floatAttr(spec, {"Exif:FocalLengthIn35mmFilm", "FocalLengthIn35mmFilm"});
-    info.fNumber = floatAttr(spec, {"FNumber", "Exif:FNumber"});
-    info.iso = floatAttr(spec, {"Exif:PhotographicSensitivity", "Exif:ISOSpeedRatings"});
+    info.format = h.format;
+    info.pixelType = h.pixelType;
+    info.bitsPerSample = h.bitsPerSample;
+    info.fileChannels = h.channels;
+    info.width = h.width;
+    info.height = h.height;
+    info.tiled = h.tiled;
+    info.subimages = h.subimages;
+    info.layoutAttribute = layoutFromHeader(h);
+    info.exposureTime = h.exposureTime;
+    info.focalLengthMm = h.focalLengthMm;
+    info.focalLength35mm = h.focalLength35mm;
+    info.fNumber = h.fNumber;
+    info.iso = h.iso;
     return info;
 }
+
+/// The module's table, or the failure naming the module (and the file being read or written).
+Result<const iomod::Table*> module(const std::string& path) {
+    std::string error;
+    if (const iomod::Table* t = iomod::ioModule(&error)) return t;
+    return Status::error(error + " (" + path + ")");
+}
+
+/// Closes a reader of the module when it goes out of scope.
+struct InputCloser {
+    const iomod::Table* table;
+    void* input;
+    ~InputCloser() { if (input) table->closeInput(input); }
+};
 
 Status checkReadable(const std::string& path) {
     std::error_code ec;
@@ -84,25 +81,6 @@ Status checkReadable(const std::string& path) {
     if (fs::is_directory(st)) return Status::error("is a directory, not an image (" + path + ")");
     if (access(path.c_str(), R_OK) != 0) return Status::error("cannot read file: permission denied (" + path + ")");
     if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0) return Status::error("empty file (" + path + ")");
-    return {};
-}
-
-std::string oiioError(const std::string& fallback) {
-    std::string e = OIIO::geterror();
-    while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
-    return e.empty() ? fallback : e;
-}
-
-/// Reads a just-written file back completely; any reader complaint means it is not whole.
-Status verifyWritten(const std::string& path, int width, int height) {
-    auto in = ImageInput::open(path);
-    if (!in) return Status::error("the written file does not read back: " + oiioError("unreadable"));
-    const ImageSpec& spec = in->spec();
-    if (spec.width != width || spec.height != height) return Status::error("the written file has the wrong size");
-    std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
-    const bool ok = in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, pixels.data());
-    const std::string err = in->geterror();
-    if (!ok || !err.empty()) return Status::error("the written file does not read back: " + (err.empty() ? oiioError("read failed") : err.substr(0, err.find('\n'))));
     return {};
 }
 
@@ -132,26 +110,33 @@ Status copyToDevice(const std::string& from, const std::string& device) {
 
 Result<FileInfo> readImageInfo(const std::string& path) {
     if (Status s = checkReadable(path); !s) return s;
-    auto in = ImageInput::open(path);
-    if (!in) return Status::error("not a readable image: " + oiioError("unknown format") + " (" + path + ")");
-    return infoFromSpec(path, *in, in->spec());
+    auto mod = module(path);
+    if (!mod) return mod.status();
+    iomod::Header header;
+    std::string error;
+    InputCloser in{*mod, (*mod)->openInput(path.c_str(), &header, &error)};
+    if (!in.input) return Status::error("not a readable image: " + (error.empty() ? "unknown format" : error) + " (" + path + ")");
+    return infoFromHeader(path, header);
 }
 
 Result<LoadedImage> readImage(const std::string& path, const ReadOptions& options) {
     if (Status s = checkReadable(path); !s) return s;
-    auto in = ImageInput::open(path);
-    if (!in) return Status::error("not a readable image: " + oiioError("unknown format") + " (" + path + ")");
-    const ImageSpec spec = in->spec();
+    auto mod = module(path);
+    if (!mod) return mod.status();
+    iomod::Header spec;
+    std::string error;
+    InputCloser in{*mod, (*mod)->openInput(path.c_str(), &spec, &error)};
+    if (!in.input) return Status::error("not a readable image: " + (error.empty() ? "unknown format" : error) + " (" + path + ")");
     LoadedImage out;
-    out.info = infoFromSpec(path, *in, spec);
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    out.info = infoFromHeader(path, spec);
+    if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
         return Status::error("the image header has no pixels (" + path + ")");
     const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
     if (pixels > options.maxPixels)
         return Status::error("image is " + std::to_string(spec.width) + "×" + std::to_string(spec.height) + " = " +
                              std::to_string(pixels) + " pixels, more than the limit of " + std::to_string(options.maxPixels) +
                              " (raise it with --max-pixels) (" + path + ")");
-    const int fileNc = spec.nchannels;
+    const int fileNc = spec.channels;
     const int readNc = std::min(fileNc, 4);
     std::vector<float> raw;
     try {
@@ -159,18 +144,12 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
     } catch (const std::bad_alloc&) {
         return Status::error("not enough memory for " + std::to_string(pixels) + " pixels (" + path + ")");
     }
-    const bool readOk = in->read_image(0, 0, 0, readNc, TypeDesc::FLOAT, raw.data());
-    // The JPEG and TIFF readers report a truncated file ("Premature end of JPEG file", a strip
-    // that could not be read) as an error message but still return success with the missing
-    // part blank: any message from the reader means the pixels are not all there.
-    std::string readerError = in->geterror();
-    while (!readerError.empty() && (readerError.back() == '\n' || readerError.back() == ' ')) readerError.pop_back();
-    if (!readOk || !readerError.empty()) {
-        const std::string first = readerError.substr(0, readerError.find('\n'));
+    // Any message from the reader, even with success (truncated JPEG and TIFF), is a failure.
+    if (!(*mod)->readInput(in.input, readNc, raw.data(), &error))
         return Status::error("cannot read pixels (truncated or corrupt file?): " +
-                             (first.empty() ? oiioError("read failed") : first) + " (" + path + ")");
-    }
-    in->close();
+                             (error.empty() ? std::string("read failed") : error) + " (" + path + ")");
+    (*mod)->closeInput(in.input);
+    in.input = nullptr;
 
     // Gray → RGB, gray+alpha → RGBA; more than 4 channels: the first 4.
     Image img;
@@ -190,9 +169,7 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
     }
     // Colour: integer files are display-encoded (sRGB unless told); half/float are linear.
     std::string space = options.colorSpace;
-    const bool integer = spec.format.basetype == TypeDesc::UINT8 || spec.format.basetype == TypeDesc::UINT16 ||
-                         spec.format.basetype == TypeDesc::INT8 || spec.format.basetype == TypeDesc::INT16 ||
-                         spec.format.basetype == TypeDesc::UINT32 || spec.format.basetype == TypeDesc::INT32;
+    const bool integer = spec.integerSamples;
     if (space.empty() || space == "auto") space = integer ? "srgb" : "linear";
     if (space != "linear" && space != "raw") {
         // Alpha stays as it is: colour only. OCIO's packed apply transforms RGB of RGBA only.
@@ -225,8 +202,9 @@ std::vector<std::string> cubeFacePaths(const std::string& path) {
 Status writeImage(const std::string& path, const Image& image, const WriteOptions& options, WriteStats* stats) {
     if (image.empty() || image.channels < 1 || image.channels > 4) return Status::error("nothing to write (" + path + ")");
     if (path.empty()) return Status::error("empty output path");
-    auto out = ImageOutput::create(path);
-    if (!out)
+    auto mod = module(path);
+    if (!mod) return mod.status();
+    if (!(*mod)->canWrite(path.c_str()))
         return Status::error("unknown output format '" + lowerExtension(path) +
                              "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
     const std::string ext = lowerExtension(path);
@@ -247,7 +225,7 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     std::vector<float> data = image.pixels;
     const int nc = image.channels;
     const int colourNc = nc >= 3 ? 3 : 1;
-    TypeDesc fileType = TypeDesc::FLOAT;
+    iomod::SampleType fileType = iomod::SampleType::Float;
     if (display) {
         const float gain = float(std::exp2(options.exposureStops));
         Image tmp(image.width, image.height, nc);
@@ -261,16 +239,13 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
             else if (v > 1.0f) { v = 1.0f; ++local.clampedDisplay; }
         }
         data = std::move(tmp.pixels);
-        fileType = TypeDesc::UINT8;
+        fileType = iomod::SampleType::UInt8;
     } else if (exr && options.half) {
-        fileType = TypeDesc::HALF;
+        fileType = iomod::SampleType::Half;
         for (float& v : data) {
             if (v > 65504.0f) { v = 65504.0f; ++local.clampedHalf; }
             else if (v < -65504.0f) { v = -65504.0f; ++local.clampedHalf; }
         }
-    }
-    if (!out->supports("alpha") && nc == 4 && display && ext != ".png") {
-        // JPEG has no alpha: drop it.
     }
     int writeNc = nc;
     if ((ext == ".jpg" || ext == ".jpeg") && nc == 4) writeNc = 3;
@@ -282,15 +257,17 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
         data = std::move(packed);
     }
 
-    ImageSpec spec(image.width, image.height, writeNc, fileType);
-    if (writeNc == 4) spec.alpha_channel = 3;
-    if (exr) spec.attribute("compression", "zip");
+    iomod::WriteRequest request;
+    request.width = image.width;
+    request.height = image.height;
+    request.channels = writeNc;  // 4: the last is alpha
+    request.type = fileType;
+    request.zipCompression = exr;
     if (options.layout) {
-        spec.attribute("sphmap:layout", std::string(layoutName(*options.layout)));
-        if (*options.layout == Layout::LatLong) spec.attribute("textureformat", "LatLong Environment");
-        if (*options.layout == Layout::CubeStrip) spec.attribute("textureformat", "CubeFace Environment");
+        request.sphmapLayout = std::string(layoutName(*options.layout));
+        if (*options.layout == Layout::LatLong) request.textureFormat = "LatLong Environment";
+        if (*options.layout == Layout::CubeStrip) request.textureFormat = "CubeFace Environment";
     }
-    spec.attribute("Software", "sphmap");
 
     // Always through a temporary file: beside the target (renamed over it), or for a device in
     // the temporary folder (copied to the device with checked writes, then removed).
@@ -300,21 +277,21 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
                                               "-" + std::to_string(counter++) + ext)).string();
     TempFileGuard guard;
     guard.set(writePath);
-    if (!out->open(writePath, spec)) {
-        return Status::error("cannot write: " + oiioError("open failed") + " (" + path + ")");
+    std::string error;
+    switch ((*mod)->writeFile(writePath.c_str(), &request, data.data(), &error)) {
+    case iomod::WriteResult::Ok: break;
+    case iomod::WriteResult::UnknownFormat:
+        return Status::error("unknown output format '" + ext + "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
+    case iomod::WriteResult::OpenFailed: return Status::error("cannot write: " + error + " (" + path + ")");
+    case iomod::WriteResult::WriteFailed:
+        return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
     }
-    bool ok = out->write_image(TypeDesc::FLOAT, data.data());
-    ok = out->close() && ok;
-    // Some writers (OpenEXR through OIIO's IOProxy) flush their last bytes only when the output
-    // object is destroyed: destroy it before the file is checked and renamed.
-    out.reset();
-    if (!ok) return Status::error("writing failed (disk full?): " + oiioError("write failed") + " (" + path + ")");
     // A file OIIO claims to have written but that is empty means the write did not happen.
     if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
     // Some writers (PNG) do not check the final flush: read the file back, whole, before it
     // replaces anything, so that a disk that filled up part-way is noticed.
-    if (Status v = verifyWritten(writePath, image.width, image.height); !v)
-        return Status::error("writing failed (disk full?): " + v.message() + " (" + path + ")");
+    if (!(*mod)->verifyFile(writePath.c_str(), image.width, image.height, &error))
+        return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
     if (direct) {
         if (Status c = copyToDevice(writePath, path); !c) return c;
     } else {
