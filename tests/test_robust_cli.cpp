@@ -72,8 +72,8 @@ test::CommandResult expectExit(const std::string& args, int code, const std::str
     return r;
 }
 
-/// Runs shell command lines four at a time and returns their results in order. Each sphmap run
-/// is mostly the binary's start-up (~0.45 s of CPU loading OpenImageIO's 260 shared libraries,
+/// Runs shell command lines four at a time and returns their results in order. A sphmap run that
+/// reads or writes an image is mostly loading OpenImageIO's 260 shared libraries (~0.45 s of CPU,
 /// docs/reliability.md), so independent runs overlap instead of queueing. Only for runs that
 /// share no file they write.
 std::vector<test::CommandResult> runAll(const std::vector<std::string>& commandLines) {

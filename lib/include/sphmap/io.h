@@ -1,5 +1,6 @@
 #pragma once
-// Every image read and write goes through here (OpenImageIO underneath).
+// Every image read and write goes through here (OpenImageIO underneath, in the module
+// libsphmap_io.so that the first read or write opens: lib/src/io/io_module.h).
 #include <cstdint>
 #include <optional>
 #include <string>
