@@ -31,6 +31,10 @@ file(GLOB_RECURSE LIB_SOURCES CONFIGURE_DEPENDS ${SPHMAP_ROOT}/lib/src/*.cpp)
 # reaches it and nothing is opened at run time.
 add_library(sphmap_fuzzlib STATIC ${LIB_SOURCES})
 target_compile_definitions(sphmap_fuzzlib PRIVATE SPHMAP_IO_STATIC)
+# fast_kernels_avx2.cpp selects AVX2 + FMA with `#pragma GCC target`, which clang ignores: give
+# clang the flags for that file (its code runs only where the CPU has both; the fuzz build is
+# for this project's x86-64 machines).
+set_source_files_properties(${SPHMAP_ROOT}/lib/src/fast_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 target_include_directories(sphmap_fuzzlib PUBLIC ${SPHMAP_ROOT}/lib/include PRIVATE ${SPHMAP_ROOT}/lib/src ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(sphmap_fuzzlib PUBLIC GLM_FORCE_XYZW_ONLY)
 target_compile_options(sphmap_fuzzlib PUBLIC ${SAN} -fsanitize=fuzzer-no-link)
