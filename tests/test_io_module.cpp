@@ -53,6 +53,20 @@ TEST(IoModule, MissingModuleIsAnErrorNamingIt) {
     EXPECT_EQ(absent.output.find("I/O module"), std::string::npos) << absent.output;
 }
 
+TEST(IoModule, OverrideWithARelativePathIsTheCurrentFolder) {
+    // SPHMAP_IO_MODULE=libsphmap_io.so means ./libsphmap_io.so, as a path does, not a search.
+    const std::string binDir = std::filesystem::path(bin()).parent_path();
+    const auto r = test::run("cd " + binDir + " && SPHMAP_IO_MODULE=libsphmap_io.so " + bin() + " info " +
+                             test::projectData("courtyard.exr"));
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("openexr"), std::string::npos) << r.output;
+    const std::string dir = test::scratch("io_module_rel");
+    const auto elsewhere = test::run("cd " + dir + " && SPHMAP_IO_MODULE=libsphmap_io.so " + bin() + " info " +
+                                     test::projectData("courtyard.exr"));
+    EXPECT_EQ(elsewhere.exitCode, 1) << elsewhere.output;
+    EXPECT_NE(elsewhere.output.find("./libsphmap_io.so: no such file"), std::string::npos) << elsewhere.output;
+}
+
 TEST(IoModule, AFileThatIsNotAModuleIsAnErrorWithTheLoadersReason) {
     const std::string dir = test::scratch("io_module_bad");
     const std::string fake = dir + "/libsphmap_io.so";

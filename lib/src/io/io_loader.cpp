@@ -41,7 +41,11 @@ std::string programFolder() {
 }
 
 std::vector<std::string> candidates() {
-    if (const char* env = std::getenv("SPHMAP_IO_MODULE"); env && *env) return {env};
+    if (const char* env = std::getenv("SPHMAP_IO_MODULE"); env && *env) {
+        // A bare name would make dlopen search the library path, not the current folder.
+        const std::string path = env;
+        return {path.find('/') == std::string::npos ? "./" + path : path};
+    }
     std::vector<std::string> out;
     if (const std::string dir = programFolder(); !dir.empty()) {
         out.push_back(dir + "/" SPHMAP_IO_MODULE_NAME);
