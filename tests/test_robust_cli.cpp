@@ -34,7 +34,8 @@ std::string bin() { return SPHMAP_BIN; }
 
 /// For the cases run as `nobody`: a scratch folder under /tmp that an ordinary user can reach
 /// (the build folder may sit below a folder only root may enter, as a mktemp -d clone does), with
-/// a copy of the binary in it. Returns the folder; the binary is FOLDER/bin/sphmap.
+/// a copy of the binary and of its image I/O module (libsphmap_io.so, looked for beside the
+/// binary) in it. Returns the folder; the binary is FOLDER/bin/sphmap.
 std::string publicScratch(const std::string& name) {
     const fs::path dir = fs::temp_directory_path() / ("sphmap-public-" + name + "-" + std::to_string(getpid()));
     fs::remove_all(dir);
@@ -45,6 +46,9 @@ std::string publicScratch(const std::string& name) {
     fs::permissions(dir / "bin", rx);
     fs::copy_file(bin(), dir / "bin" / "sphmap", fs::copy_options::overwrite_existing);
     fs::permissions(dir / "bin" / "sphmap", rx);
+    const fs::path module = fs::path(bin()).parent_path() / "libsphmap_io.so";
+    fs::copy_file(module, dir / "bin" / "libsphmap_io.so", fs::copy_options::overwrite_existing);
+    fs::permissions(dir / "bin" / "libsphmap_io.so", rx);
     return dir.string();
 }
 
