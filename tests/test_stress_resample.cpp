@@ -169,19 +169,13 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
 // latlong → sphere 32² and cube → latlong 64×32 send many to the sub-samples (fairQuadArea's
 // bend test) and keep a lone texel's flux to 6.7 % and 4.9 % only, so they are not here.
 TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
-    struct Q {
-        Layout from;
-        int fromN;
-        Layout to;
-        int toN;
-    };
-    const std::vector<Q> pairs = {
-        {Layout::LatLong, 128, Layout::LatLong, 32},   // 256×128 → 64×32
-        {Layout::CubeStrip, 64, Layout::CubeStrip, 16},
-        {Layout::Sphere, 192, Layout::Sphere, 48},
+    const std::vector<Pair> pairs = {
+        {Layout::LatLong, 128, Layout::LatLong, 32, 1e-4},  // 256×128 → 64×32
+        {Layout::CubeStrip, 64, Layout::CubeStrip, 16, 1e-4},
+        {Layout::Sphere, 192, Layout::Sphere, 48, 1e-4},
     };
     double worstAll = 0;
-    for (const Q& pr : pairs) {
+    for (const Pair& pr : pairs) {
         const glm::ivec2 ss = layoutSizeFor(pr.from, pr.fromN), ds = layoutSizeFor(pr.to, pr.toN);
         auto src = makeProjection(pr.from, ss.x, ss.y);
         auto dst = makeProjection(pr.to, ds.x, ds.y);
@@ -214,7 +208,7 @@ TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
                     std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
                     at.size(), worst);
         EXPECT_GT(at.size(), 10u);
-        EXPECT_LT(worst, 1e-4) << layoutName(pr.from) << " → " << layoutName(pr.to);
+        EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " → " << layoutName(pr.to);
         worstAll = std::max(worstAll, worst);
     }
     std::printf("quads: worst flux error %.3g\n", worstAll);

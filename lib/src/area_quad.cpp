@@ -25,10 +25,6 @@ constexpr double kBend = 0.02;
 // ... or this many source pixels, whichever is more: a misplacement far below a source texel.
 constexpr double kBendPx = 0.05;
 
-bool isCube(Layout l) {
-    return l == Layout::CubeStrip || l == Layout::CrossH || l == Layout::CrossV || l == Layout::CubeFaces;
-}
-
 } // namespace
 
 SourceOmega::SourceOmega(const Projection& p, int threads) : p_(p), w_(p.width()), h_(p.height()) {
@@ -39,7 +35,7 @@ SourceOmega::SourceOmega(const Projection& p, int threads) : p_(p), w_(p.width()
         for (int y = 0; y < h_; ++y) rows_[size_t(y)] = p.texelSolidAngle(0, y);
         return;
     }
-    if (isCube(l)) {
+    if (isCubeLayout(l)) {
         kind_ = Kind::Face;
         n_ = layoutResolution(l, w_, h_);
         // Every face's texels have the same solid angles in the face's own coordinates (the

@@ -83,6 +83,11 @@ void edgeIntegral(const QuadTable& t, double xa, double ya, double xb, double yb
 /// would misplace its edges). Returns the signed area (0: not fair).
 double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy, double maxExtent);
 
+/// The cube layouts (strip, crosses, six faces): several charts of n × n texels.
+inline bool isCubeLayout(Layout l) {
+    return l == Layout::CubeStrip || l == Layout::CrossH || l == Layout::CrossV || l == Layout::CubeFaces;
+}
+
 /// Unwraps a latlong's x positions so that all lie within half a width of ref.
 inline double unwrapNear(double x, double ref, double width) {
     if (width <= 0) return x;

@@ -597,6 +597,15 @@ inline void quadWindow(const AreaContext& a, double lo, double hi, double bo, do
     y1 = std::clamp(int(std::ceil(to)), y0 + 1, a.src.height);
 }
 
+// One quad's integrals (corners 00, 10, 11, 01) into acc, over a table t of its own window.
+inline void integrateQuad(const AreaContext& a, area::QuadTable& t, const double qx[4], const double qy[4], double* acc) {
+    int x0, x1, y0, y1;
+    quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
+               std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), x0, x1, y0, y1);
+    area::buildTable(t, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
+    area::quadIntegral(t, qx, qy, acc);
+}
+
 // The exact path's quad for texel (x, y): true when written.
 bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* out) {
     if (!a.dstProj.texelValid(x, y)) return false;
@@ -616,12 +625,8 @@ bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* ou
     double qx[4], qy[4];
     const double ar = footprintQuad(a, px, py, ch, c->x, c->y, a.srcProj.chartAt(*c), qx, qy);
     if (ar == 0) return false;
-    int x0, x1, y0, y1;
-    quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
-               std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), x0, x1, y0, y1);
-    area::buildTable(t, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
     double acc[kMaxChannels + 1];
-    area::quadIntegral(t, qx, qy, acc);
+    integrateQuad(a, t, qx, qy, acc);
     return quadMean(a, t, acc, ar > 0 ? 1.0 : -1.0, out);
 }
 
@@ -876,12 +881,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
                         double qx[4], qy[4];
                         footprintQuad(a, px, py, ch, b.gpx[r][i], b.gpy[r][i], ch[0], qx, qy);
-                        int wx0, wx1, wy0, wy1;
-                        quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
-                                   std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), wx0,
-                                   wx1, wy0, wy1);
-                        area::buildTable(b.own, src, *a.omega, wx0, wx1, wy0, wy1, wrap);
-                        area::quadIntegral(b.own, qx, qy, acc);
+                        integrateQuad(a, b.own, qx, qy, acc);
                         if (!quadMean(a, b.own, acc, sign, b.qval[r][i])) b.quad[r][i] = 0;
                         continue;
                     } else if (shared) {
@@ -891,12 +891,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     } else {
                         const double qx[4] = {b.ux[r][i], b.ux[r][i + 1], b.ux[r + 1][i + 1], b.ux[r + 1][i]};
                         const double qy[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i + 1], b.cpy[r + 1][i]};
-                        int wx0, wx1, wy0, wy1;
-                        quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
-                                   std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), wx0,
-                                   wx1, wy0, wy1);
-                        area::buildTable(b.table, src, *a.omega, wx0, wx1, wy0, wy1, wrap);
-                        area::quadIntegral(b.table, qx, qy, acc);
+                        integrateQuad(a, b.table, qx, qy, acc);
                     }
                     if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.quad[r][i] = 0;
                 }
@@ -1179,7 +1174,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     std::optional<area::SourceOmega> omega;
     if (filter == Filter::Area) omega.emplace(srcProj, options.threads);
     const Layout sl = srcProj.layout();
-    const bool oneChart = !(sl == Layout::CubeStrip || sl == Layout::CrossH || sl == Layout::CrossV || sl == Layout::CubeFaces);
+    const bool oneChart = !area::isCubeLayout(sl);
     const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega ? &*omega : nullptr,
                            sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart,
                            srcProj.chartAt(Vec2(0.5, 0.5))};

@@ -69,8 +69,16 @@ Result<const iomod::Table*> module(const std::string& path) {
 
 /// Closes a reader of the module when it goes out of scope.
 struct InputCloser {
-    const iomod::Table* table;
-    void* input;
+    const iomod::Table* table = nullptr;
+    void* input = nullptr;
+    InputCloser() = default;
+    InputCloser(const iomod::Table* t, void* i) : table(t), input(i) {}
+    InputCloser(const InputCloser&) = delete;
+    InputCloser& operator=(InputCloser&& o) noexcept {
+        std::swap(table, o.table);
+        std::swap(input, o.input);
+        return *this;
+    }
     ~InputCloser() { if (input) table->closeInput(input); }
 };
 
@@ -106,27 +114,31 @@ Status copyToDevice(const std::string& from, const std::string& device) {
     return {};
 }
 
-} // namespace
-
-Result<FileInfo> readImageInfo(const std::string& path) {
+/// Opens `path` through the module for reading (the checks that need no module first): `in`
+/// then holds the reader and `header` its header.
+Status openForReading(const std::string& path, InputCloser& in, iomod::Header& header) {
     if (Status s = checkReadable(path); !s) return s;
     auto mod = module(path);
     if (!mod) return mod.status();
-    iomod::Header header;
     std::string error;
-    InputCloser in{*mod, (*mod)->openInput(path.c_str(), &header, &error)};
+    in = InputCloser{*mod, (*mod)->openInput(path.c_str(), &header, &error)};
     if (!in.input) return Status::error("not a readable image: " + (error.empty() ? "unknown format" : error) + " (" + path + ")");
+    return {};
+}
+
+} // namespace
+
+Result<FileInfo> readImageInfo(const std::string& path) {
+    InputCloser in;
+    iomod::Header header;
+    if (Status s = openForReading(path, in, header); !s) return s;
     return infoFromHeader(path, header);
 }
 
 Result<LoadedImage> readImage(const std::string& path, const ReadOptions& options) {
-    if (Status s = checkReadable(path); !s) return s;
-    auto mod = module(path);
-    if (!mod) return mod.status();
+    InputCloser in;
     iomod::Header spec;
-    std::string error;
-    InputCloser in{*mod, (*mod)->openInput(path.c_str(), &spec, &error)};
-    if (!in.input) return Status::error("not a readable image: " + (error.empty() ? "unknown format" : error) + " (" + path + ")");
+    if (Status s = openForReading(path, in, spec); !s) return s;
     LoadedImage out;
     out.info = infoFromHeader(path, spec);
     if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
@@ -145,11 +157,11 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
         return Status::error("not enough memory for " + std::to_string(pixels) + " pixels (" + path + ")");
     }
     // Any message from the reader, even with success (truncated JPEG and TIFF), is a failure.
-    if (!(*mod)->readInput(in.input, readNc, raw.data(), &error))
+    std::string error;
+    if (!in.table->readInput(in.input, readNc, raw.data(), &error))
         return Status::error("cannot read pixels (truncated or corrupt file?): " +
                              (error.empty() ? std::string("read failed") : error) + " (" + path + ")");
-    (*mod)->closeInput(in.input);
-    in.input = nullptr;
+    in = InputCloser();  // closes the reader
 
     // Gray → RGB, gray+alpha → RGBA; more than 4 channels: the first 4.
     Image img;
