@@ -97,6 +97,42 @@ std::vector<glm::ivec2> positions(const Projection& p) {
     return v;
 }
 
+// Each pair's worst |flux out / flux in − 1| over the lone-texel positions at(source), through both
+// paths, asserted below the pair's bound and printed with `label`; at least minPositions of them
+// on the map. Returns the worst of all.
+template <class Positions>
+double checkLoneTexels(const std::vector<Pair>& pairs, Positions at, const char* label, int minPositions) {
+    double worstAll = 0;
+    for (const Pair& pr : pairs) {
+        const glm::ivec2 ss = layoutSizeFor(pr.from, pr.fromN), ds = layoutSizeFor(pr.to, pr.toN);
+        auto src = makeProjection(pr.from, ss.x, ss.y);
+        auto dst = makeProjection(pr.to, ds.x, ds.y);
+        EXPECT_TRUE(src.ok() && dst.ok());
+        if (!src.ok() || !dst.ok()) continue;
+        for (bool exact : {false, true}) {
+            double worst = 0;
+            glm::ivec2 worstAt(0);
+            int n = 0;
+            for (const glm::ivec2 q : at(**src)) {
+                if (!(**src).texelValid(q.x, q.y)) continue;
+                const double err = std::abs(loneFluxRatio(**src, **dst, q, exact) - 1);
+                if (err > worst) worst = err, worstAt = q;
+                ++n;
+            }
+            std::printf("%s %s %d → %s %d, %s: %d positions, worst flux error %.3g at (%d, %d)\n", label,
+                        std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
+                        exact ? "exact" : "batch", n, worst, worstAt.x, worstAt.y);
+            worstAll = std::max(worstAll, worst);
+            EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " " << pr.fromN << " → " << layoutName(pr.to) << " "
+                                       << pr.toN << (exact ? " exact" : " batch") << ": worst at (" << worstAt.x << ", "
+                                       << worstAt.y << ")";
+            EXPECT_GE(n, minPositions);  // the positions are on the map
+        }
+    }
+    std::printf("%s: worst flux error %.3g\n", label, worstAll);
+    return worstAll;
+}
+
 } // namespace
 
 TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
@@ -109,7 +145,11 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // a rim texel was lost whole (−100 %): an output texel cut by the disc's edge took its
     // sub-sample count from the source's rim texel's longer angular side (radial, long), one
     // sub-sample for a footprint 4 source texels across; its corners on the map now set the
-    // count (areaCounts), and the worst is 49.9 % (reads across the source's rim). Measured (docs/reliability.md, issue 6), before → after the
+    // count (areaCounts), and the worst is 49.9 % (reads across the source's rim). Since bent
+    // footprints are traced (polyTexel: the latlong's pole rows, sides that bend), the worst of
+    // the latlong pairs moved from the pole rows to ordinary places and fell (sphere 96² 27.5 →
+    // 22.5 %, cube 96² 42.9 → 20.9 %, cube 48² 52.8 → 26.6 %, sphere 192² → latlong 36.4 →
+    // 27.4 %); the pole rows have their own test below. Measured (docs/reliability.md, issue 6), before → after the
     // footprint's sample counts from its extent in source pixels and the source texel's size
     // read inside its chart: sphere 96² 332 % → 22.5 %, cube 96² 1200 % → 42.9 %, cube 48²
     // 1200 % → 52.8 %, latlong 64 11.1 % → 11.1 %, cube → latlong 605 % → 23.3 %, sphere →
@@ -120,43 +160,15 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // mass in 2-D), and a sphere map's rim texels (36 %)
     // are read across the rim as whole texels though only part of them is on the disc.
     const std::vector<Pair> pairs = {
-        {Layout::LatLong, 128, Layout::Sphere, 96, 0.34},     // latlong 256×128 → sphere 96²
-        {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.54},  // → cube of 96² faces
-        {Layout::LatLong, 128, Layout::CubeStrip, 48, 0.66},  // → cube of 48² faces
+        {Layout::LatLong, 128, Layout::Sphere, 96, 0.28},     // latlong 256×128 → sphere 96²
+        {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.27},  // → cube of 96² faces
+        {Layout::LatLong, 128, Layout::CubeStrip, 48, 0.34},  // → cube of 48² faces
         {Layout::LatLong, 128, Layout::LatLong, 64, 1e-4},    // → latlong 128×64 (every footprint a quad)
         {Layout::CubeStrip, 64, Layout::LatLong, 64, 0.29},   // cube 64² faces → latlong 128×64
-        {Layout::Sphere, 192, Layout::LatLong, 64, 0.46},     // sphere 192² → latlong 128×64
+        {Layout::Sphere, 192, Layout::LatLong, 64, 0.34},     // sphere 192² → latlong 128×64
         {Layout::Sphere, 192, Layout::Sphere, 48, 0.62},      // sphere 192² → 48²: rim texels, see above
     };
-    double worstAll = 0;
-    for (const Pair& pr : pairs) {
-        const glm::ivec2 ss = layoutSizeFor(pr.from, pr.fromN), ds = layoutSizeFor(pr.to, pr.toN);
-        auto src = makeProjection(pr.from, ss.x, ss.y);
-        auto dst = makeProjection(pr.to, ds.x, ds.y);
-        ASSERT_TRUE(src.ok() && dst.ok());
-        for (bool exact : {false, true}) {
-            double worst = 0;
-            glm::ivec2 worstAt(0);
-            int n = 0;
-            for (const glm::ivec2 q : positions(**src)) {
-                if (!(**src).texelValid(q.x, q.y)) continue;
-                double ratio;
-                ASSERT_NO_FATAL_FAILURE(ratio = loneFluxRatio(**src, **dst, q, exact));
-                const double err = std::abs(ratio - 1);
-                if (err > worst) worst = err, worstAt = q;
-                ++n;
-            }
-            std::printf("lone texel %s %d → %s %d, %s: %d positions, worst flux error %.3g at (%d, %d)\n",
-                        std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
-                        exact ? "exact" : "batch", n, worst, worstAt.x, worstAt.y);
-            worstAll = std::max(worstAll, worst);
-            EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " " << pr.fromN << " → " << layoutName(pr.to) << " "
-                                       << pr.toN << (exact ? " exact" : " batch") << ": worst at (" << worstAt.x << ", "
-                                       << worstAt.y << ")";
-            EXPECT_GT(n, 20);  // the positions are on the map
-        }
-    }
-    std::printf("lone texel: worst flux error %.3g\n", worstAll);
+    checkLoneTexels(pairs, positions, "lone texel", 21);
 }
 
 // The footprint quads keep a lone texel's flux exactly where every footprint around it is a quad:
@@ -212,4 +224,29 @@ TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
         worstAll = std::max(worstAll, worst);
     }
     std::printf("quads: worst flux error %.3g\n", worstAll);
+}
+
+// A lone texel in a latlong's first and last rows (the poles) through the area filter. There the
+// destination texels around the pole are traced through the map (polyTexel in resample.cpp: a
+// texel holding the pole winds round it; its neighbours' sides bend round it), and the rows'
+// solid angles differ 3:1, which the interpolated sub-samples did not follow. Measured over
+// every x of rows 0–3 and 127 (256×128) before the traced footprints (both paths alike): sphere 96²
+// +133 %, cube of 96² faces +43 %, 48² −88 %, angular 48² +293 %, cube of 16² faces +349 %.
+// Bounds: the worst measured here (printed) × about 1.25. What is left sits where traced texels
+// meet sub-sampled ones a few rows from the pole.
+TEST(StressResample, AreaFilterKeepsAPoleTexelsFlux) {
+    const std::vector<Pair> pairs = {
+        {Layout::LatLong, 128, Layout::Sphere, 96, 0.12},
+        {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.18},
+        {Layout::LatLong, 128, Layout::CubeStrip, 48, 0.06},
+        {Layout::LatLong, 128, Layout::Angular, 48, 0.02},
+        {Layout::LatLong, 128, Layout::CubeStrip, 16, 0.015},
+    };
+    const auto poleRows = [](const Projection& p) {
+        std::vector<glm::ivec2> v;
+        for (int y : {0, 1, 2, 3, p.height() - 1})
+            for (int x = 3; x < p.width(); x += 37) v.push_back({x, y});
+        return v;
+    };
+    checkLoneTexels(pairs, poleRows, "pole texel", 35);
 }

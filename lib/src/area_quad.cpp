@@ -243,7 +243,10 @@ void quadIntegral(const QuadTable& t, const double qx[4], const double qy[4], do
     }
 }
 
-double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy, double maxExtent) {
+double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy, double maxExtent, QuadVerdict* verdict) {
+    QuadVerdict dummy;
+    QuadVerdict& v = verdict ? *verdict : dummy;
+    v = QuadVerdict::Small;
     double area2 = 0;
     for (int i = 0; i < 4; ++i) {
         const int j = (i + 1) & 3;
@@ -251,8 +254,17 @@ double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy
     }
     const double area = 0.5 * area2;
     if (!(std::abs(area) >= kMinQuadArea)) return 0;  // NaN fails too
+    // The mid-lines (the width across the longer one: area / its length).
+    const double ax = 0.5 * (qx[1] + qx[2] - qx[0] - qx[3]), ay = 0.5 * (qy[1] + qy[2] - qy[0] - qy[3]);
+    const double bx = 0.5 * (qx[3] + qx[2] - qx[0] - qx[1]), by = 0.5 * (qy[3] + qy[2] - qy[0] - qy[1]);
+    const double la2 = ax * ax + ay * ay, lb2 = bx * bx + by * by;
+    if (area * area < kMinQuadWidth * kMinQuadWidth * std::max(la2, lb2)) {
+        v = QuadVerdict::Thin;
+        return 0;
+    }
     const double lo = std::min({qx[0], qx[1], qx[2], qx[3]}), hi = std::max({qx[0], qx[1], qx[2], qx[3]});
     const double bo = std::min({qy[0], qy[1], qy[2], qy[3]}), to = std::max({qy[0], qy[1], qy[2], qy[3]});
+    v = QuadVerdict::Bent;  // large and wide enough: what fails from here on is the map's shape
     if (!(hi - lo <= maxExtent && to - bo <= maxExtent)) return 0;
     for (int i = 0; i < 4; ++i) {
         const int p = (i + 3) & 3, n = (i + 1) & 3;
@@ -266,11 +278,7 @@ double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy
     // are; it is then allowed up to a quarter of that length.
     const double mx = 0.25 * (qx[0] + qx[1] + qx[2] + qx[3]), my = 0.25 * (qy[0] + qy[1] + qy[2] + qy[3]);
     const double dx = cx - mx, dy = cy - my;
-    const double ax = 0.5 * (qx[1] + qx[2] - qx[0] - qx[3]), ay = 0.5 * (qy[1] + qy[2] - qy[0] - qy[3]);
-    const double bx = 0.5 * (qx[3] + qx[2] - qx[0] - qx[1]), by = 0.5 * (qy[3] + qy[2] - qy[0] - qy[1]);
-    const double la2 = ax * ax + ay * ay, lb2 = bx * bx + by * by;
     const double tol2 = std::max(kBend * kBend * std::abs(area), kBendPx * kBendPx);
-    if (area * area < kMinQuadWidth * kMinQuadWidth * std::max(la2, lb2)) return 0;
     // Long and thin: the longer mid-line more than 4× the width across it (area / length; the
     // other mid-line may be as long where the texel is sheared).
     if (std::max(la2, lb2) * std::max(la2, lb2) > 16 * area * area) {
@@ -280,6 +288,7 @@ double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy
     } else if (!(dx * dx + dy * dy <= tol2)) {
         return 0;
     }
+    v = QuadVerdict::Fair;
     return area;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "area_quad.h"
+#include "projection_impl.h"
 #include "sphmap/parallel.h"
 
 namespace sphmap {
@@ -550,6 +551,13 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
 // source positions replaces the sub-samples: exact for the source's texels as constant squares,
 // its cost set by the quad's perimeter, and the quads of neighbouring texels tile the source.
 constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to the sub-samples
+// A side of a footprint is straight when the source position of its midpoint is within
+// sideTolerance of its chord's midpoint: 0.05 source pixels, or 0.5 % of the chord where that is
+// more (the bend the quads' centre test allowed: fairQuadArea). A quad's four sides must be, and
+// a traced side (polyTexel) is halved until its pieces are; the test depends on the side alone,
+// so the texels on either side of it agree on its shape.
+constexpr double kPolyTolPx = 0.05, kPolyTolRel = 0.005;
+inline double sideTolerance2(double chord2) { return std::max(kPolyTolPx * kPolyTolPx, kPolyTolRel * kPolyTolRel * chord2); }
 constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
 // The corners' and centres' positions on the batch path may be this far from dirToPixel's
 // (Projection::dirsToPixelsWithin): a mean over at least 3 texels moves by less than 1e-3 of the
@@ -560,18 +568,42 @@ constexpr double kAreaTolerancePx = 1e-3;
 // centre, as quadIntegral takes it (00, 10, 11, 01, a latlong's seam unwrapped near corner 00):
 // its signed area when it is a fair stand-in for the footprint (area::fairQuadArea), else 0.
 inline double footprintQuad(const AreaContext& a, const double px[4], const double py[4], const Chart ch[4], double cx,
-                            double cy, const Chart& cc, double qx[4], double qy[4]) {
+                            double cy, const Chart& cc, double qx[4], double qy[4], area::QuadVerdict* verdict = nullptr) {
+    if (verdict) *verdict = area::QuadVerdict::Small;
     for (int k = 0; k < 4; ++k)
         if (!sameChart(ch[k], cc)) return 0;
     qx[0] = px[0], qx[1] = px[1], qx[2] = px[3], qx[3] = px[2];
     qy[0] = py[0], qy[1] = py[1], qy[2] = py[3], qy[3] = py[2];
     double maxExtent = std::min(kQuadMaxExtent, double(std::min(cc.x1 - cc.x0, cc.y1 - cc.y0)));
     if (a.wrapW > 0) {
+        // Corners unwrapped one after the other round the texel: a texel holding a latlong's
+        // pole winds once round it and comes back a whole width away (the polyline's case).
+        double x = qx[0];
+        for (int k = 1; k <= 4; ++k) x = area::unwrapNear(qx[k & 3], x, a.wrapW);
+        if (std::abs(x - qx[0]) > 0.5 * a.wrapW) {
+            if (verdict) *verdict = area::QuadVerdict::Bent;
+            return 0;
+        }
         for (int k = 1; k < 4; ++k) qx[k] = area::unwrapNear(qx[k], qx[0], a.wrapW);
         cx = area::unwrapNear(cx, qx[0], a.wrapW);
         maxExtent = std::min(maxExtent, 0.25 * a.wrapW);
     }
-    return area::fairQuadArea(qx, qy, cx, cy, maxExtent);
+    return area::fairQuadArea(qx, qy, cx, cy, maxExtent, verdict);
+}
+
+// Whether the quad's sides (corners 00, 10, 11, 01 as footprintQuad leaves them) are straight:
+// mx, my the source positions of the sides' midpoints (00→10, 10→11, 11→01, 01→00). A side that
+// bends is traced instead (polyTexel), and so must be by the texel on its other side: the test
+// is the tracer's own, on the same points, so both texels see the same side.
+inline bool sidesStraight(const AreaContext& a, const double qx[4], const double qy[4], const double mx[4], const double my[4]) {
+    for (int k = 0; k < 4; ++k) {
+        const int j = (k + 1) & 3;
+        const double cx = 0.5 * (qx[k] + qx[j]), cy = 0.5 * (qy[k] + qy[j]);
+        const double dx = (a.wrapW > 0 ? area::unwrapNear(mx[k], cx, a.wrapW) : mx[k]) - cx, dy = my[k] - cy;
+        const double chord2 = (qx[j] - qx[k]) * (qx[j] - qx[k]) + (qy[j] - qy[k]) * (qy[j] - qy[k]);
+        if (!(dx * dx + dy * dy <= sideTolerance2(chord2))) return false;
+    }
+    return true;
 }
 
 // The footprint's mean from its quad's integrals acc (quadIntegral's, over table t): false when
@@ -607,7 +639,9 @@ inline void integrateQuad(const AreaContext& a, area::QuadTable& t, const double
 }
 
 // The exact path's quad for texel (x, y): true when written.
-bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* out) {
+bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* out, area::QuadVerdict& verdict, double& centreY) {
+    verdict = area::QuadVerdict::Small;
+    centreY = -1;
     if (!a.dstProj.texelValid(x, y)) return false;
     double px[4], py[4];
     Chart ch[4];
@@ -623,11 +657,160 @@ bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* ou
     const auto c = d ? a.lookup(*d) : std::nullopt;
     if (!c) return false;
     double qx[4], qy[4];
-    const double ar = footprintQuad(a, px, py, ch, c->x, c->y, a.srcProj.chartAt(*c), qx, qy);
+    centreY = c->y;
+    const double ar = footprintQuad(a, px, py, ch, c->x, c->y, a.srcProj.chartAt(*c), qx, qy, &verdict);
     if (ar == 0) return false;
+    double mx[4], my[4];
+    const Vec2 mid[4] = {Vec2(x + 0.5, y), Vec2(x + 1, y + 0.5), Vec2(x + 0.5, y + 1), Vec2(x, y + 0.5)};
+    for (int k = 0; k < 4; ++k) {
+        const auto dm = a.dstProj.pixelToDir(mid[k]);
+        const auto q = dm ? a.lookup(*dm) : std::nullopt;
+        if (!q) return false;
+        mx[k] = q->x;
+        my[k] = q->y;
+    }
+    if (!sidesStraight(a, qx, qy, mx, my)) {
+        verdict = area::QuadVerdict::Bent;
+        return false;
+    }
     double acc[kMaxChannels + 1];
     integrateQuad(a, t, qx, qy, acc);
     return quadMean(a, t, acc, ar > 0 ? 1.0 : -1.0, out);
+}
+
+// ---- Bent footprints as polylines. Where the quad of a texel's corners is large enough but not
+// a fair stand-in (the map bends across it, or the texel holds a latlong's pole and its corners
+// wind round it), its sides are traced through the map instead: each side split in halves until
+// the source position of a half's midpoint is within sideTolerance of its chord's midpoint, and the
+// source integrated over the closed polyline as over a quad (Green's theorem, area_quad.h). A
+// side's points depend only on its two ends (the split is symmetric), so the two texels on either
+// side of it trace the same polyline, and a lone texel's flux is handed out once. A texel that
+// winds round a latlong's pole is closed along the pole's row edge: from its last point, which is
+// its first moved by a whole width, straight to the pole, along it (no term: dy = 0) and back.
+constexpr int kPolyMaxDepth = 10;     // halvings per side (1024 pieces)
+constexpr int kPolyMaxPoints = 2048;  // the whole polyline's
+
+struct PolyScratch {
+    std::vector<double> x, y;
+    area::QuadTable table;
+};
+
+// The source position of destination position q on the side of a texel in chart dstChart (a
+// cube face's side is read in its own face, not the next one's), a latlong's x unwrapped near
+// nearX (not when nearX is NaN).
+inline std::optional<Vec2> polyPoint(const AreaContext& a, const Vec2& q, const Chart& dstChart, double nearX) {
+    auto d = a.dstProj.pixelToDir(q);
+    if (d && area::isCubeLayout(a.dstProj.layout())) d = pixelToDirExtendedInChart(a.dstProj, q, dstChart);
+    auto p = d ? a.lookup(*d) : std::nullopt;
+    if (p && a.wrapW > 0 && !std::isnan(nearX)) p->x = area::unwrapNear(p->x, nearX, a.wrapW);
+    return p;
+}
+
+// Appends side A → B's points (A included, B not) to s; false when a point is off the maps, in
+// another chart, or the polyline grows past kPolyMaxPoints.
+bool traceSide(const AreaContext& a, const Vec2& A, const Vec2& pA, const Vec2& B, const Vec2& pB, const Chart& dstChart,
+               const Chart& chart, int depth, PolyScratch& s) {
+    const Vec2 M = 0.5 * (A + B), chordMid = 0.5 * (pA + pB);
+    const auto pM = polyPoint(a, M, dstChart, chordMid.x);
+    if (!pM || (!a.oneChart && !sameChart(a.srcProj.chartAt(*pM), chart))) return false;
+    const Vec2 dev = *pM - chordMid, chord = pB - pA;
+    if (depth < kPolyMaxDepth && !(dev.x * dev.x + dev.y * dev.y <= sideTolerance2(chord.x * chord.x + chord.y * chord.y))) {
+        return traceSide(a, A, pA, M, *pM, dstChart, chart, depth + 1, s) &&
+               traceSide(a, M, *pM, B, pB, dstChart, chart, depth + 1, s);
+    }
+    // Straight: A → B, as a quad's side that passes the test is.
+    if (int(s.x.size()) + 1 > kPolyMaxPoints) return false;
+    s.x.push_back(pA.x);
+    s.y.push_back(pA.y);
+    return true;
+}
+
+// Whether a texel whose quad got `verdict`, its centre at source row position cy, is traced: a
+// bent one, and a thin one (under 1 source pixel across) within kPolyPoleRows of a latlong's pole.
+// Elsewhere a thin footprint keeps the interpolated sub-samples (the box over constant texels is
+// first-order across a thin slice: 0.031 relative RMSE in a sphere map's outermost rings). Near
+// the pole the sub-samples are what fails: its rows' solid angles differ 3:1 and the
+// reconstruction reads across it; a lone texel in the first rows of a latlong 256×128 kept 57–147 %
+// of its flux into a cube of 48² faces, 71 % into one of 96² (sphere 96²: 72.5 %). Traced there,
+// the worst moves away from the poles (docs/reliability.md); 4 and 8 rows measured the same, and
+// the analytic latlong → sphere map test did not move (7.43e-4).
+constexpr double kPolyPoleRows = 4;
+inline bool polyCandidate(const AreaContext& a, area::QuadVerdict verdict, double cy) {
+    if (verdict == area::QuadVerdict::Bent) return true;
+    return verdict == area::QuadVerdict::Thin && a.wrapW > 0 && (cy < kPolyPoleRows || cy > a.src.height - kPolyPoleRows);
+}
+
+// Texel (x, y) over its traced footprint: true when written. The caller has found its quad large
+// enough but bent (area::QuadVerdict::Bent).
+bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out, const area::QuadTable* shared = nullptr) {
+    if (!a.dstProj.texelValid(x, y)) return false;
+    const Vec2 corner[4] = {Vec2(x, y), Vec2(x + 1, y), Vec2(x + 1, y + 1), Vec2(x, y + 1)};  // round the texel
+    const Chart dstChart = a.dstProj.chartAt(Vec2(x + 0.5, y + 0.5));
+    Vec2 p[5];
+    for (int k = 0; k < 4; ++k) {
+        const auto q = polyPoint(a, corner[k], dstChart, k == 0 ? std::nan("") : p[k - 1].x);
+        if (!q) return false;
+        p[k] = *q;
+    }
+    p[4] = p[0];
+    if (a.wrapW > 0) p[4].x = area::unwrapNear(p[0].x, p[3].x, a.wrapW);
+    const Chart chart = a.oneChart ? a.whole : a.srcProj.chartAt(p[0]);
+    if (!a.oneChart)
+        for (int k = 1; k < 4; ++k)
+            if (!sameChart(a.srcProj.chartAt(p[k]), chart)) return false;
+    s.x.clear();
+    s.y.clear();
+    for (int k = 0; k < 4; ++k)
+        if (!traceSide(a, corner[k], p[k], corner[(k + 1) & 3], k == 3 ? p[4] : p[k + 1], dstChart, chart, 0, s))
+            return false;
+    // Winding round a pole: closed along the pole's row edge (0 or the height, whichever the
+    // polyline is nearer).
+    const double turn = p[4].x - p[0].x;
+    const int n = int(s.x.size());
+    if (std::abs(turn) > 0.5 * a.wrapW && a.wrapW > 0) {
+        double meanY = 0;
+        for (int k = 0; k < n; ++k) meanY += s.y[size_t(k)];
+        const double pole = meanY / n < 0.5 * a.src.height ? 0.0 : double(a.src.height);
+        s.x.push_back(p[4].x);
+        s.y.push_back(p[4].y);
+        s.x.push_back(p[4].x);
+        s.y.push_back(pole);
+        s.x.push_back(p[0].x);
+        s.y.push_back(pole);
+    } else if (turn != 0) {
+        return false;
+    }
+    const int m = int(s.x.size());
+    double area2 = 0, lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300;
+    for (int k = 0; k < m; ++k) {
+        const int j = (k + 1) % m;
+        area2 += s.x[size_t(k)] * s.y[size_t(j)] - s.x[size_t(j)] * s.y[size_t(k)];
+        lo = std::min(lo, s.x[size_t(k)]), hi = std::max(hi, s.x[size_t(k)]);
+        bo = std::min(bo, s.y[size_t(k)]), to = std::max(to, s.y[size_t(k)]);
+    }
+    if (!(std::abs(area2) >= 2 * 1.0)) return false;
+    int x0, x1, y0, y1;
+    quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
+    if (double(x1 - x0) * (y1 - y0) > 64.0 * std::abs(area2) + 65536.0) return false;  // a runaway trace
+    // The batch path's block table where the polyline lies inside it (moved by whole widths into
+    // its frame), else one of its own: a closed path's integral does not depend on the table.
+    double shift = 0;
+    if (shared && a.wrapW > 0)
+        shift = a.wrapW * std::round((shared->x0 + 0.5 * shared->w - 0.5 * (lo + hi)) / a.wrapW);
+    const bool inside = shared && shared->w > 0 && std::floor(lo + shift) >= shared->x0 &&
+                        std::ceil(hi + shift) <= shared->x0 + shared->w && std::floor(bo) >= shared->y0 &&
+                        std::ceil(to) <= shared->y0 + shared->h;
+    if (!inside) {
+        shift = 0;
+        area::buildTable(s.table, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
+    }
+    const area::QuadTable& t = inside ? *shared : s.table;
+    double acc[kMaxChannels + 1] = {0, 0, 0, 0, 0};
+    for (int k = 0; k < m; ++k) {
+        const int j = (k + 1) % m;
+        area::edgeIntegral(t, s.x[size_t(k)] + shift, s.y[size_t(k)], s.x[size_t(j)] + shift, s.y[size_t(j)], acc);
+    }
+    return quadMean(a, t, acc, area2 > 0 ? 1.0 : -1.0, out);
 }
 
 // Integrates the source over destination texel (x, y) with nx × ny sub-samples weighted by the
@@ -724,10 +907,15 @@ struct AreaBuffers {
     double qarea[kTile][kTile];
     float qval[kTile][kTile][kMaxChannels];
     double ux[kTile + 1][kTile + 1];  // the corners' x in the tile's frame (a latlong's seam unwrapped)
+    // The sides' midpoints in the source: along the corner rows (r, i)–(r, i + 1), and down the
+    // columns (r, i)–(r + 1, i); their destination validity and dirsToPixels flags.
+    double hmx[kTile + 1][kTile], hmy[kTile + 1][kTile], vmx[kTile][kTile + 1], vmy[kTile][kTile + 1];
+    std::uint8_t hmv[kTile + 1][kTile], hmf[kTile + 1][kTile], vmv[kTile][kTile + 1], vmf[kTile][kTile + 1];
     // The edges' integrals: along corner rows (r, i) → (r, i + 1) and columns (r, i) → (r + 1, i).
     double eh[kTile + 1][kTile][kMaxChannels + 1], ev[kTile][kTile + 1][kMaxChannels + 1];
     std::uint8_t ehDone[kTile + 1][kTile], evDone[kTile + 1][kTile + 1];
     area::QuadTable table, own;  // a block's, a lone quad's
+    PolyScratch poly;            // a polyline's
     int nx[kTile], ny[kTile];
     // The 5 × (4·count + 1) lattice at quarter-texel steps over one tile row, for texels
     // stretched more than 2:1 (texelAngularExtent with grid 4).
@@ -797,6 +985,17 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         rotate(count);
         srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.gpx[r], b.gpy[r], b.gfl[r]);
     }
+    // The sides' midpoints' source positions: along the corner rows, and down the columns.
+    for (int r = 0; r <= rows; ++r) {
+        dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r, count, b.dx, b.dy, b.dz, b.hmv[r]);
+        rotate(count);
+        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.hmx[r], b.hmy[r], b.hmf[r]);
+    }
+    for (int r = 0; r < rows; ++r) {
+        dstProj.rowToDirs(tx0, 1.0, ty0 + r + 0.5, count + 1, b.dx, b.dy, b.dz, b.vmv[r]);
+        rotate(count + 1);
+        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count + 1, b.dx, b.dy, b.dz, b.vmx[r], b.vmy[r], b.vmf[r]);
+    }
     // The footprint quads: which texels, the window of source pixels under them all, the table,
     // the edges' integrals (each shared by the two texels on either side), the means.
     const bool wrap = a.wrapW > 0;
@@ -823,8 +1022,24 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
             const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
             double qx[4], qy[4];
-            const double ar = footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy);
-            if (ar == 0) continue;
+            area::QuadVerdict verdict;
+            const double ar = footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy, &verdict);
+            if (ar != 0) {
+                // Its sides straight (00→10, 10→11, 11→01, 01→00), or it is traced.
+                const bool on = b.hmv[r][i] && b.hmf[r][i] && b.vmv[r][i + 1] && b.vmf[r][i + 1] && b.hmv[r + 1][i] &&
+                                b.hmf[r + 1][i] && b.vmv[r][i] && b.vmf[r][i];
+                const double mx[4] = {b.hmx[r][i], b.vmx[r][i + 1], b.hmx[r + 1][i], b.vmx[r][i]};
+                const double my[4] = {b.hmy[r][i], b.vmy[r][i + 1], b.hmy[r + 1][i], b.vmy[r][i]};
+                if (!on) continue;
+                if (!sidesStraight(a, qx, qy, mx, my)) {
+                    b.quad[r][i] = 8;
+                    continue;
+                }
+            }
+            if (ar == 0) {
+                if (polyCandidate(a, verdict, c.y)) b.quad[r][i] = 8;  // a polyline's, below
+                continue;
+            }
             // A quad across the tile frame's cut (its corners unwrapped apart) is integrated on
             // its own: its edges are not its neighbours'.
             const bool own = qx[1] != px[1] || qx[2] != px[3] || qx[3] != px[2];
@@ -842,7 +1057,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             double lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300, sumArea = 0;
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
-                    if (b.quad[r][i] == 0 || b.quad[r][i] > 2) continue;
+                    if (b.quad[r][i] == 0 || b.quad[r][i] > 2) continue;  // own quads (3, 4), polylines (8)
                     sumArea += b.qarea[r][i];
                     for (int dr = 0; dr < 2; ++dr)
                         for (int di = 0; di < 2; ++di) {
@@ -873,6 +1088,10 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
                     if (!b.quad[r][i]) continue;
+                    if (b.quad[r][i] == 8) {  // traced through the map (polyTexel)
+                        b.quad[r][i] = polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i], shared ? &b.table : nullptr) ? 1 : 0;
+                        continue;
+                    }
                     double acc[kMaxChannels + 1];
                     const double sign = (b.quad[r][i] & 1) ? 1.0 : -1.0;
                     if (b.quad[r][i] > 2) {
@@ -1200,6 +1419,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
         size_t clamped = 0, empty = 0;
         float v[kMaxChannels];
         area::QuadTable table;
+        PolyScratch poly;
         for (int y = y0; y < y1; ++y) {
             for (int x = 0; x < W; ++x) {
                 float* out = dst.at(x, y);
@@ -1218,7 +1438,10 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
                     if (addAlpha) out[3] = 1.0f;
                     continue;
                 }
-                if (quadTexel(area, x, y, table, out)) continue;
+                area::QuadVerdict verdict;
+                double quadCentreY;
+                if (quadTexel(area, x, y, table, out, verdict, quadCentreY)) continue;
+                if (polyCandidate(area, verdict, quadCentreY) && polyTexel(area, x, y, poly, out)) continue;
                 int nx, ny;
                 areaCounts(area, x, y, nx, ny);
                 areaIntegrate(area, x, y, nx, ny, out, clamped, empty);
