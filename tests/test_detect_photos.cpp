@@ -58,8 +58,8 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
     const auto measured = readMeasured(dir + "ball_positions.json");
     ASSERT_EQ(measured.size(), 15u) << "ball_positions.json: expected 15 photos";
     int agree = 0, unsureWrong = 0, confidentWrong = 0;
-    std::printf("\n%-20s %20s %8s | %20s %8s | %7s %6s %5s %s\n", "photo", "measured centre", "diam", "found centre",
-                "diam", "err %D", "conf", "ok", "doubts");
+    std::printf("\n%-20s %20s %8s | %20s %8s | %7s %6s %5s %5s %s\n", "photo", "measured centre", "diam", "found centre",
+                "diam", "err %D", "conf", "rim", "ok", "doubts");
     for (const auto& e : measured) {
         auto loaded = sphmap::readImage(dir + e.file);
         ASSERT_TRUE(loaded.ok()) << loaded.message();
@@ -77,22 +77,24 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
         if (!ok && !unsure) ++confidentWrong;
         std::string doubts;
         for (const auto& d : det->doubts) doubts += (doubts.empty() ? "" : "; ") + d;
-        std::printf("%-20s (%8.1f, %8.1f) %8.1f | (%8.1f, %8.1f) %8.1f | %7.2f %6.2f %5s %s\n", e.file.c_str(), e.cx,
+        std::printf("%-20s (%8.1f, %8.1f) %8.1f | (%8.1f, %8.1f) %8.1f | %7.2f %6.2f %5.2f %5s %s\n", e.file.c_str(), e.cx,
                     e.cy, D, det->outline.center.x, det->outline.center.y, foundD, 100 * err, det->confidence,
-                    ok ? "yes" : (unsure ? "unsure" : "NO"), doubts.c_str());
+                    det->rimCompression, ok ? "yes" : (unsure ? "unsure" : "NO"), doubts.c_str());
     }
     std::printf("agree: %d of %zu, wrong but unsure: %d, wrong and confident: %d\n", agree, measured.size(), unsureWrong,
                 confidentWrong);
-    // The target is at least 13 of 15 agreeing and no confident wrong answer; it is NOT
-    // met yet (docs/crop.md). Measured: 8 agree (room, tokyo, gene_miller, lamp, fire_hydrant,
-    // movie, archviz, tisch); store and security_camera (dome mirrors whose mount has a second
-    // concentric edge 5–7 % outside the mirror's) are now flagged unsure (0.45) with mouth,
-    // postbank, store_hardware and store_yodobashi; ladle (a bowl whose visible edge lies
-    // 28–46 px inside the measured box on either side) is still wrong with confidence 1. The
-    // same with the rim model's quantile circle (the diameters move by 0.5–2 px). These bounds
-    // hold the measured state so that a regression shows; raise them as detection improves.
+    // The target is at least 13 of 15 agreeing and no confident wrong answer; the first
+    // part is NOT met yet (docs/crop.md). Measured: 8 agree (room, tokyo, gene_miller, lamp,
+    // fire_hydrant, movie, archviz, tisch); store and security_camera (dome mirrors whose mount
+    // has a second concentric edge 5–7 % outside the mirror's) are flagged unsure (0.45) with
+    // mouth, postbank, store_hardware and store_yodobashi; ladle (a bowl whose visible edge lies
+    // 28–46 px inside the measured box on either side) is found where its edge is but now
+    // flagged unsure (0.45) by the rim-compression check: the band 1–4 % of R inside its
+    // outline has a radial/tangential contrast of 1.38 (column "rim"), the 8 balls found right
+    // 2.19–4.93. These bounds hold the measured state so that a regression shows; raise the
+    // agreement count as detection improves.
     EXPECT_GE(agree, 8);
-    EXPECT_LE(confidentWrong, 1);
+    EXPECT_EQ(confidentWrong, 0);
 }
 
 // The fuzz target's regression input (docs/reliability.md): a 32×32 image of values 0 and

@@ -648,6 +648,47 @@ std::pair<double, double> concentricRival(const RingSupport& rs, double minSepar
     return {bestR, rs.here > 0 ? double(best) / rs.here : 0.0};
 }
 
+// The rim's compression. The band just inside a mirror ball's silhouette holds the scene
+// behind the ball squeezed radially: at depth x (a fraction of R) the normal's angle θ from the
+// view axis has cos²θ = 2x − x², and the reflection is compressed radially against tangentially
+// by 1/cos²θ (50× at 1 % of R, 13× at 4 %). The image's radial contrast there far exceeds its
+// tangential contrast (blur and JPEG keep the measured ratio at 2.2–5 on real balls). Inside a
+// circle that is not a ball's silhouette (a bowl's lip, a wrong circle) nothing of the kind need
+// be: the ratio is that of the surface's own texture, about 1. Returns the ratio of the mean
+// |radial| to the mean |tangential| central difference (±1 px, tonemapped luminance) over the
+// band from 1 % (at least 3 px, clear of the edge's own blur) to 4 % of R inside the outline,
+// and the mean tangential difference (how much texture there is to judge by).
+struct RimCompression {
+    double ratio = 0;
+    double texture = 0;
+    int samples = 0;
+};
+
+RimCompression rimCompression(const Gray& g, const BallOutline& o, int rays) {
+    double gr = 0, gt = 0;
+    int n = 0;
+    for (int i = 0; i < rays; ++i) {
+        const double phi = 2 * kPi * (i + 0.5) / rays;
+        const Vec2 u(std::cos(phi), std::sin(phi)), t(-u.y, u.x);
+        const double rho = glm::length(o.pointAt(phi) - o.center);
+        const double d0 = std::max(3.0, 0.01 * rho), d1 = 0.04 * rho, dd = std::max(0.5, 0.002 * rho);
+        for (double d = d0; d <= d1; d += dd) {
+            const Vec2 p = o.center + (rho - d) * u;
+            if (!g.inside(p.x, p.y, 2.0)) continue;
+            gr += std::abs(g.sample(p.x + u.x, p.y + u.y) - g.sample(p.x - u.x, p.y - u.y));
+            gt += std::abs(g.sample(p.x + t.x, p.y + t.y) - g.sample(p.x - t.x, p.y - t.y));
+            ++n;
+        }
+    }
+    RimCompression rc;
+    rc.samples = n;
+    if (n > 0) {
+        rc.texture = gt / n;
+        rc.ratio = gt > 0 ? gr / gt : 0;
+    }
+    return rc;
+}
+
 } // namespace
 
 std::optional<BallOutline> fitCircle(const std::vector<Vec2>& points, std::vector<double>* residuals) {
@@ -863,6 +904,25 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         conf *= 0.6;
         std::snprintf(buf, sizeof buf, "a concentric circle of another radius fits almost as well (score %.2f vs %.2f)",
                       concentric, best.score);
+        det.doubts.push_back(buf);
+    }
+    // A ball's rim band shows the scene behind it compressed (rimCompression). Measured on the
+    // 1–4 % band: 2.20–4.97 on the 8 real balls found right (lamp 2.20 and tokyo 2.21 lowest),
+    // 2.56–12.2 on the renders of data/renders and ../shared/data/renders; 1.04–1.52 inside the
+    // circles that are not a ball's silhouette (ladle's bowl, whose outline is its lip and whose
+    // scratched band is about as isotropic as its middle: 1.38; the wrong circles found in mouth
+    // and postbank: 1.52, 1.04). The threshold is the geometric middle of 1.52 and 2.20, a thin
+    // margin (docs/crop.md). Not judged without texture to judge by: a plain synthetic disc has
+    // none (0), the smooth direction render 5e-4.
+    constexpr double kMinRimCompression = 1.8, kMinRimTexture = 1e-4;
+    const RimCompression rc = rimCompression(full, det.outline, 720);
+    det.rimCompression = rc.ratio;
+    if (rc.samples > 100 && rc.texture > kMinRimTexture && rc.ratio < kMinRimCompression) {
+        conf *= 0.45;
+        std::snprintf(buf, sizeof buf,
+                      "the band just inside the outline is not compressed as a ball's rim is (radial/tangential contrast %.2f, "
+                      "a ball's 2.2 or more): a bowl, a dome's lip, or not the ball?",
+                      rc.ratio);
         det.doubts.push_back(buf);
     }
     det.confidence = std::clamp(conf, 0.0, 1.0);
