@@ -6,6 +6,7 @@
 #include <cstring>
 #include <cstdio>
 #include <fstream>
+#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -122,6 +123,69 @@ TEST(DetectPhotos, NoBallLikeEdgeIsAnError) {
     const auto flat = sphmap::detectBall(sphmap::Image(64, 48, 3, 0.25f));
     ASSERT_FALSE(flat.ok());
     EXPECT_NE(flat.message().find("no ball-like edge found"), std::string::npos) << flat.message();
+}
+
+// The rim-compression check (detect.cpp, docs/crop.md): a disc of isotropic texture on a plain
+// background has a clean circular edge, but its rim band is not compressed as a mirror ball's
+// is, so the detector finds it and says it is unsure; a render of a real mirror ball passes.
+TEST(DetectPhotos, AnIsotropicDiscIsNotTakenForABall) {
+    const int n = 512;
+    const double R = 180, cx = 256.3, cy = 255.8;
+    // White noise blurred by three passes of a 7 px box (about a Gaussian of σ = 3.5 px).
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+    std::vector<float> tex(size_t(n) * n);
+    for (float& v : tex) v = uni(rng);
+    std::vector<float> tmp(tex.size());
+    for (int pass = 0; pass < 3; ++pass)
+        for (int dir = 0; dir < 2; ++dir) {
+            for (int y = 0; y < n; ++y)
+                for (int x = 0; x < n; ++x) {
+                    float acc = 0;
+                    for (int k = -3; k <= 3; ++k) {
+                        const int xx = std::clamp(dir == 0 ? x + k : x, 0, n - 1), yy = std::clamp(dir == 1 ? y + k : y, 0, n - 1);
+                        acc += tex[size_t(yy) * n + size_t(xx)];
+                    }
+                    tmp[size_t(y) * n + size_t(x)] = acc / 7;
+                }
+            tex.swap(tmp);
+        }
+    sphmap::Image img(n, n, 3, 0.0f);
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            // Box-sampled disc (4×4 sub-samples): textured inside, plain outside.
+            int in = 0;
+            for (int j = 0; j < 4; ++j)
+                for (int i = 0; i < 4; ++i) in += std::hypot(x + (i + 0.5) / 4 - cx, y + (j + 0.5) / 4 - cy) < R;
+            const float inside = 0.5f + 1.5f * tex[size_t(y) * n + size_t(x)];
+            const float v = (in * inside + (16 - in) * 0.1f) / 16;
+            for (int c = 0; c < 3; ++c) img.at(x, y)[c] = std::max(0.0f, v);
+        }
+    const auto det = sphmap::detectBall(img);
+    ASSERT_TRUE(det.ok()) << det.message();
+    std::printf("isotropic disc: centre (%.2f, %.2f), radius %.2f, rim compression %.2f, confidence %.2f\n",
+                det->outline.center.x, det->outline.center.y, det->outline.meanRadius(), det->rimCompression, det->confidence);
+    // The edge is found: the circle is sharp and everywhere visible. Measured 0.01 px off on the
+    // centre, +0.13 px on the radius; 1 px is far above that and far below the 0.9 px (0.5 % of
+    // the diameter) the photo test allows. (Before flat-region rounding was ignored as an edge,
+    // a frame-centred guess of radius 230 px in the plain background won here, confidence 0.)
+    EXPECT_LT(std::hypot(det->outline.center.x - cx, det->outline.center.y - cy), 1.0);
+    EXPECT_NEAR(det->outline.meanRadius(), R, 1.0);
+    // Isotropic texture: radial and tangential contrast alike (≈ 1), below the 1.8 threshold.
+    EXPECT_LT(det->rimCompression, 1.8);
+    EXPECT_LT(det->confidence, 0.5);
+    bool said = false;
+    for (const auto& d : det->doubts) said = said || d.find("not compressed as a ball's rim") != std::string::npos;
+    EXPECT_TRUE(said) << "no doubt names the rim's compression";
+
+    // The control: a POV-Ray render of a perfect mirror ball (the Venice environment).
+    auto render = sphmap::readImage(std::string(SPHMAP_SHARED_DATA) + "/renders/venice_persp_povray.exr");
+    ASSERT_TRUE(render.ok()) << render.message();
+    const auto ball = sphmap::detectBall(render->image);
+    ASSERT_TRUE(ball.ok()) << ball.message();
+    std::printf("Venice render: rim compression %.2f, confidence %.2f\n", ball->rimCompression, ball->confidence);
+    EXPECT_GE(ball->rimCompression, 1.8);  // measured 3.42
+    EXPECT_GT(ball->confidence, 0.8);
 }
 
 } // namespace

@@ -19,6 +19,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 // Candidates scoring at least this share of the best one count as fitting nearly as well.
 constexpr double kNearlyAsGood = 0.85;
+// Radial derivatives (tonemapped luminance per pixel) at or below this are no edge.
+constexpr double kNoEdge = 1e-5;
 
 // Tonemapped luminance: sqrt(L / (1 + L)), monotone and bounded so that HDR highlights do not
 // swamp the edge search and 8-bit photos keep roughly their encoded contrast.
@@ -141,7 +143,9 @@ RayProfile rayPeaks(const Gray& g, const Vec2& c, const Vec2& u, double r0, doub
     const int iHi = std::min(n - 3, int(std::floor((std::min(r1, hi - pad) - lo) / step)));
     out.valid = iHi - iLo >= 3;
     for (int i = iLo; i <= iHi; ++i) {
-        if (d[size_t(i)] <= 0 || d[size_t(i)] < d[size_t(i - 1)] || d[size_t(i)] < d[size_t(i + 1)]) continue;
+        // A derivative this small is float rounding in a flat region (the smallest step of an
+        // 8-bit photo is over 1e-3 in these units), not an edge.
+        if (d[size_t(i)] <= kNoEdge || d[size_t(i)] < d[size_t(i - 1)] || d[size_t(i)] < d[size_t(i + 1)]) continue;
         if (d[size_t(i)] == d[size_t(i - 1)]) continue;  // one peak per plateau
         // Parabola through the three derivative samples.
         const double a = d[size_t(i - 1)], b = d[size_t(i)], cc = d[size_t(i + 1)];
