@@ -656,9 +656,10 @@ std::pair<double, double> concentricRival(const RingSupport& rs, double minSepar
 // behind the ball squeezed radially: at depth x (a fraction of R) the normal's angle θ from the
 // view axis has cos²θ = 2x − x², and the reflection is compressed radially against tangentially
 // by 1/cos²θ (50× at 1 % of R, 13× at 4 %). The image's radial contrast there far exceeds its
-// tangential contrast (blur and JPEG keep the measured ratio at 2.2–5 on real balls). Inside a
-// circle that is not a ball's silhouette (a bowl's lip, a wrong circle) nothing of the kind need
-// be: the ratio is that of the surface's own texture, about 1. Returns the ratio of the mean
+// tangential contrast (blur and JPEG keep the measured ratio at 2.2–5 on real balls). Where the
+// band shows no such compression (a wrong circle; a ball or bowl whose rim reflects something
+// plain) the ratio is that of the surface's own texture, about 1, and the outline is not
+// confirmed. Returns the ratio of the mean
 // |radial| to the mean |tangential| central difference (±1 px, tonemapped luminance) over the
 // band from 1 % (at least 3 px, clear of the edge's own blur) to 4 % of R inside the outline,
 // and the mean tangential difference (how much texture there is to judge by).
@@ -872,7 +873,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
 
     // ---- confidence: agreement of the rays, spread of the agreeing rays, no close rival
     double conf = std::clamp((det.inlierFraction - 0.2) / (0.55 - 0.2), 0.0, 1.0);
-    char buf[200];
+    char buf[256];
     if (det.inlierFraction < 0.55) {
         std::snprintf(buf, sizeof buf, "the outline agrees with the edge found on only %.0f %% of the rays", 100 * det.inlierFraction);
         det.doubts.push_back(buf);
@@ -912,11 +913,13 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     }
     // A ball's rim band shows the scene behind it compressed (rimCompression). Measured on the
     // 1–4 % band: 2.20–4.97 on the 8 real balls found right (lamp 2.20 and tokyo 2.21 lowest),
-    // 2.56–12.2 on the renders of data/renders and ../shared/data/renders; 1.04–1.52 inside the
-    // circles that are not a ball's silhouette (ladle's bowl, whose outline is its lip and whose
-    // scratched band is about as isotropic as its middle: 1.38; the wrong circles found in mouth
-    // and postbank: 1.52, 1.04). The threshold is the geometric middle of 1.52 and 2.20, a thin
-    // margin (docs/crop.md). Not judged without texture to judge by: a plain synthetic disc has
+    // 2.56–12.2 on the renders of data/renders and ../shared/data/renders where the circle found
+    // is right (direction_offaxis_fov50's is not: 1.48); 1.04–1.52 where the band shows no
+    // compressed detail: the ladle's bowl (its edge, found right, but 3.7 % inside the measured
+    // box; its scratched band about as isotropic as its middle: 1.38), the wrong circles found
+    // in mouth and postbank (1.52, 1.04). The mouth's true silhouette measures 1.50 too (smooth
+    // tissue behind the rim): the check flags outlines it cannot confirm, right or wrong. The
+    // threshold is the geometric middle of 1.52 and 2.20, a thin margin (docs/crop.md). Not judged without texture to judge by: a plain synthetic disc has
     // none (0), the smooth direction render 5e-4.
     constexpr double kMinRimCompression = 1.8, kMinRimTexture = 1e-4;
     const RimCompression rc = rimCompression(full, det.outline, 720);
@@ -925,7 +928,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         conf *= 0.45;
         std::snprintf(buf, sizeof buf,
                       "the band just inside the outline is not compressed as a ball's rim is (radial/tangential contrast %.2f, "
-                      "a ball's 2.2 or more): a bowl, a dome's lip, or not the ball?",
+                      "a ball's 2.2 or more): a wrong circle, a bowl or a dome, or a plain scene behind the rim?",
                       rc.ratio);
         det.doubts.push_back(buf);
     }

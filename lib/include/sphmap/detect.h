@@ -45,8 +45,9 @@ struct BallDetection {
     double score = 0;            ///< score of the chosen candidate (0..1)
     double rimBlurPx = 0;        ///< blur (Gaussian σ, px) of the rim model that fitted best
     /// Radial over tangential contrast in the band 1–4 % of R inside the outline: a ball's rim
-    /// compresses what it reflects radially (2.2–5 measured on real balls), a circle that is not
-    /// a ball's silhouette shows about 1; below 1.8 the confidence drops (docs/crop.md).
+    /// compresses what it reflects radially (2.2–5 measured on real balls); a wrong circle, or a
+    /// rim that reflects something plain, shows about 1; below 1.8 the confidence drops
+    /// (docs/crop.md).
     double rimCompression = 0;
     std::vector<EdgePoint> edges;
     /// The refined coarse candidates (full-resolution pixels) and their scores, best first.
