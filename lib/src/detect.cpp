@@ -659,10 +659,10 @@ std::pair<double, double> concentricRival(const RingSupport& rs, double minSepar
 // tangential contrast (blur and JPEG keep the measured ratio at 2.2–5 on real balls). Where the
 // band shows no such compression (a wrong circle; a ball or bowl whose rim reflects something
 // plain) the ratio is that of the surface's own texture, about 1, and the outline is not
-// confirmed. Returns the ratio of the mean
-// |radial| to the mean |tangential| central difference (±1 px, tonemapped luminance) over the
-// band from 1 % (at least 3 px, clear of the edge's own blur) to 4 % of R inside the outline,
-// and the mean tangential difference (how much texture there is to judge by).
+// confirmed. Returns the ratio of the mean |radial| to the mean |tangential| central difference
+// (±1 px, tonemapped luminance) over the band from 1 % (at least 3 px, clear of the edge's own
+// blur) to 4 % of R inside the outline, and the mean tangential difference (how much texture
+// there is to judge by).
 struct RimCompression {
     double ratio = 0;
     double texture = 0;
@@ -919,8 +919,9 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     // box; its scratched band about as isotropic as its middle: 1.38), the wrong circles found
     // in mouth and postbank (1.52, 1.04). The mouth's true silhouette measures 1.50 too (smooth
     // tissue behind the rim): the check flags outlines it cannot confirm, right or wrong. The
-    // threshold is the geometric middle of 1.52 and 2.20, a thin margin (docs/crop.md). Not judged without texture to judge by: a plain synthetic disc has
-    // none (0), the smooth direction render 5e-4.
+    // threshold is the geometric middle of 1.52 and 2.20, a thin margin (docs/crop.md). Not
+    // judged without texture to judge by: a plain synthetic disc has none (0), the smooth
+    // direction render 5e-4.
     constexpr double kMinRimCompression = 1.8, kMinRimTexture = 1e-4;
     const RimCompression rc = rimCompression(full, det.outline, 720);
     det.rimCompression = rc.ratio;
