@@ -19,6 +19,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 // Candidates scoring at least this share of the best one count as fitting nearly as well.
 constexpr double kNearlyAsGood = 0.85;
+// Radial derivatives (tonemapped luminance per pixel) at or below this are no edge.
+constexpr double kNoEdge = 1e-5;
 
 // Tonemapped luminance: sqrt(L / (1 + L)), monotone and bounded so that HDR highlights do not
 // swamp the edge search and 8-bit photos keep roughly their encoded contrast.
@@ -141,7 +143,9 @@ RayProfile rayPeaks(const Gray& g, const Vec2& c, const Vec2& u, double r0, doub
     const int iHi = std::min(n - 3, int(std::floor((std::min(r1, hi - pad) - lo) / step)));
     out.valid = iHi - iLo >= 3;
     for (int i = iLo; i <= iHi; ++i) {
-        if (d[size_t(i)] <= 0 || d[size_t(i)] < d[size_t(i - 1)] || d[size_t(i)] < d[size_t(i + 1)]) continue;
+        // A derivative this small is float rounding in a flat region (the smallest step of an
+        // 8-bit photo is over 1e-3 in these units), not an edge.
+        if (d[size_t(i)] <= kNoEdge || d[size_t(i)] < d[size_t(i - 1)] || d[size_t(i)] < d[size_t(i + 1)]) continue;
         if (d[size_t(i)] == d[size_t(i - 1)]) continue;  // one peak per plateau
         // Parabola through the three derivative samples.
         const double a = d[size_t(i - 1)], b = d[size_t(i)], cc = d[size_t(i + 1)];
@@ -648,6 +652,48 @@ std::pair<double, double> concentricRival(const RingSupport& rs, double minSepar
     return {bestR, rs.here > 0 ? double(best) / rs.here : 0.0};
 }
 
+// The rim's compression. The band just inside a mirror ball's silhouette holds the scene
+// behind the ball squeezed radially: at depth x (a fraction of R) the normal's angle θ from the
+// view axis has cos²θ = 2x − x², and the reflection is compressed radially against tangentially
+// by 1/cos²θ (50× at 1 % of R, 13× at 4 %). The image's radial contrast there far exceeds its
+// tangential contrast (blur and JPEG keep the measured ratio at 2.2–5 on real balls). Where the
+// band shows no such compression (a wrong circle; a ball or bowl whose rim reflects something
+// plain) the ratio is that of the surface's own texture, about 1, and the outline is not
+// confirmed. Returns the ratio of the mean |radial| to the mean |tangential| central difference
+// (±1 px, tonemapped luminance) over the band from 1 % (at least 3 px, clear of the edge's own
+// blur) to 4 % of R inside the outline, and the mean tangential difference (how much texture
+// there is to judge by).
+struct RimCompression {
+    double ratio = 0;
+    double texture = 0;
+    int samples = 0;
+};
+
+RimCompression rimCompression(const Gray& g, const BallOutline& o, int rays) {
+    double gr = 0, gt = 0;
+    int n = 0;
+    for (int i = 0; i < rays; ++i) {
+        const double phi = 2 * kPi * (i + 0.5) / rays;
+        const Vec2 u(std::cos(phi), std::sin(phi)), t(-u.y, u.x);
+        const double rho = glm::length(o.pointAt(phi) - o.center);
+        const double d0 = std::max(3.0, 0.01 * rho), d1 = 0.04 * rho, dd = std::max(0.5, 0.002 * rho);
+        for (double d = d0; d <= d1; d += dd) {
+            const Vec2 p = o.center + (rho - d) * u;
+            if (!g.inside(p.x, p.y, 2.0)) continue;
+            gr += std::abs(g.sample(p.x + u.x, p.y + u.y) - g.sample(p.x - u.x, p.y - u.y));
+            gt += std::abs(g.sample(p.x + t.x, p.y + t.y) - g.sample(p.x - t.x, p.y - t.y));
+            ++n;
+        }
+    }
+    RimCompression rc;
+    rc.samples = n;
+    if (n > 0) {
+        rc.texture = gt / n;
+        rc.ratio = gt > 0 ? gr / gt : 0;
+    }
+    return rc;
+}
+
 } // namespace
 
 std::optional<BallOutline> fitCircle(const std::vector<Vec2>& points, std::vector<double>* residuals) {
@@ -827,7 +873,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
 
     // ---- confidence: agreement of the rays, spread of the agreeing rays, no close rival
     double conf = std::clamp((det.inlierFraction - 0.2) / (0.55 - 0.2), 0.0, 1.0);
-    char buf[200];
+    char buf[256];
     if (det.inlierFraction < 0.55) {
         std::snprintf(buf, sizeof buf, "the outline agrees with the edge found on only %.0f %% of the rays", 100 * det.inlierFraction);
         det.doubts.push_back(buf);
@@ -863,6 +909,28 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         conf *= 0.6;
         std::snprintf(buf, sizeof buf, "a concentric circle of another radius fits almost as well (score %.2f vs %.2f)",
                       concentric, best.score);
+        det.doubts.push_back(buf);
+    }
+    // A ball's rim band shows the scene behind it compressed (rimCompression). Measured on the
+    // 1–4 % band: 2.20–4.97 on the 8 real balls found right (lamp 2.20 and tokyo 2.21 lowest),
+    // 2.56–12.2 on the renders of data/renders and ../shared/data/renders where the circle found
+    // is right (direction_offaxis_fov50's is not: 1.48); 1.04–1.52 where the band shows no
+    // compressed detail: the ladle's bowl (its edge, found right, but 3.7 % inside the measured
+    // box; its scratched band about as isotropic as its middle: 1.38), the wrong circles found
+    // in mouth and postbank (1.52, 1.04). The mouth's true silhouette measures 1.50 too (smooth
+    // tissue behind the rim): the check flags outlines it cannot confirm, right or wrong. The
+    // threshold is the geometric middle of 1.52 and 2.20, a thin margin (docs/crop.md). Not
+    // judged without texture to judge by: a plain synthetic disc has none (0), the smooth
+    // direction render 5e-4.
+    constexpr double kMinRimCompression = 1.8, kMinRimTexture = 1e-4;
+    const RimCompression rc = rimCompression(full, det.outline, 720);
+    det.rimCompression = rc.ratio;
+    if (rc.samples > 100 && rc.texture > kMinRimTexture && rc.ratio < kMinRimCompression) {
+        conf *= 0.45;
+        std::snprintf(buf, sizeof buf,
+                      "the band just inside the outline is not compressed as a ball's rim is (radial/tangential contrast %.2f, "
+                      "a ball's 2.2 or more): a wrong circle, a bowl or a dome, or a plain scene behind the rim?",
+                      rc.ratio);
         det.doubts.push_back(buf);
     }
     det.confidence = std::clamp(conf, 0.0, 1.0);
