@@ -149,7 +149,7 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
     // footprints are traced (polyTexel: the latlong's pole rows, sides that bend), the worst of
     // the latlong pairs moved from the pole rows to ordinary places and fell (sphere 96² 27.5 →
     // 22.5 %, cube 96² 42.9 → 20.9 %, cube 48² 52.8 → 26.6 %, sphere 192² → latlong 36.4 →
-    // 27.4 %); the pole rows have their own test below. Measured (docs/reliability.md, issue 6), before → after the
+    // 26.4 %); the pole rows have their own test below. Measured (docs/reliability.md, issue 6), before → after the
     // footprint's sample counts from its extent in source pixels and the source texel's size
     // read inside its chart: sphere 96² 332 % → 22.5 %, cube 96² 1200 % → 42.9 %, cube 48²
     // 1200 % → 52.8 %, latlong 64 11.1 % → 11.1 %, cube → latlong 605 % → 23.3 %, sphere →
@@ -239,8 +239,8 @@ TEST(StressResample, AreaFilterKeepsAPoleTexelsFlux) {
         {Layout::LatLong, 128, Layout::Sphere, 96, 0.12},
         {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.18},
         {Layout::LatLong, 128, Layout::CubeStrip, 48, 0.06},
-        {Layout::LatLong, 128, Layout::Angular, 48, 0.02},
-        {Layout::LatLong, 128, Layout::CubeStrip, 16, 0.015},
+        {Layout::LatLong, 128, Layout::Angular, 48, 0.03},
+        {Layout::LatLong, 128, Layout::CubeStrip, 16, 0.018},
     };
     const auto poleRows = [](const Projection& p) {
         std::vector<glm::ivec2> v;

@@ -552,11 +552,14 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
 // its cost set by the quad's perimeter, and the quads of neighbouring texels tile the source.
 constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to the sub-samples
 // A side of a footprint is straight when the source position of its midpoint is within
-// sideTolerance of its chord's midpoint: 0.05 source pixels, or 0.5 % of the chord where that is
-// more (the bend the quads' centre test allowed: fairQuadArea). A quad's four sides must be, and
-// a traced side (polyTexel) is halved until its pieces are; the test depends on the side alone,
-// so the texels on either side of it agree on its shape.
-constexpr double kPolyTolPx = 0.05, kPolyTolRel = 0.005;
+// sideTolerance of its chord's midpoint: 0.1 source pixels, or 2 % of the chord where that is
+// more. A quad's four sides must be, and a traced side (polyTexel) is halved until its pieces
+// are; the test depends on the side alone, so the texels on either side of it agree on its shape
+// (a straight side's bow moves flux between them, never loses it). Measured at latlong
+// 4096×2048 → sphere 512²: 0.05 px / 0.5 % traced 20 124 of 206 000 texels and took 23 % longer
+// than without tracing; 0.1 px / 2 % traces 1 088, takes about as long, and moves the analytic
+// test from 7.21e-4 to 7.30e-4 and the pole rows' worst from 14.1 to 14.2 %.
+constexpr double kPolyTolPx = 0.1, kPolyTolRel = 0.02;
 inline double sideTolerance2(double chord2) { return std::max(kPolyTolPx * kPolyTolPx, kPolyTolRel * kPolyTolRel * chord2); }
 constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
 // The corners' and centres' positions on the batch path may be this far from dirToPixel's
@@ -730,10 +733,11 @@ bool traceSide(const AreaContext& a, const Vec2& A, const Vec2& pA, const Vec2& 
 // Elsewhere a thin footprint keeps the interpolated sub-samples (the box over constant texels is
 // first-order across a thin slice: 0.031 relative RMSE in a sphere map's outermost rings). Near
 // the pole the sub-samples are what fails: its rows' solid angles differ 3:1 and the
-// reconstruction reads across it; a lone texel in the first rows of a latlong 256×128 kept 57–147 %
-// of its flux into a cube of 48² faces, 71 % into one of 96² (sphere 96²: 72.5 %). Traced there,
-// the worst moves away from the poles (docs/reliability.md); 4 and 8 rows measured the same, and
-// the analytic latlong → sphere map test did not move (7.43e-4).
+// reconstruction reads across it. Measured with bent footprints traced and thin ones not, over
+// the stress test's positions (a lone texel in a latlong 256×128): the worst stayed in the pole
+// rows, 42.9 % into a cube of 96² faces and 52.8 % into one of 48²; with the thin ones within 4
+// rows traced too, 20.9 % and 26.6 %, at ordinary places (8 rows: the same), and the analytic
+// latlong → sphere map test did not move (7.43e-4).
 constexpr double kPolyPoleRows = 4;
 inline bool polyCandidate(const AreaContext& a, area::QuadVerdict verdict, double cy) {
     if (verdict == area::QuadVerdict::Bent) return true;
