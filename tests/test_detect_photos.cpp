@@ -92,7 +92,7 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
     // 28–46 px inside the measured box on either side) is found where its edge is but now
     // flagged unsure (0.45) by the rim-compression check: the band 1–4 % of R inside its
     // outline has a radial/tangential contrast of 1.38 (column "rim"), the 8 balls found right
-    // 2.19–4.93. These bounds hold the measured state so that a regression shows; raise the
+    // 2.20–4.97. These bounds hold the measured state so that a regression shows; raise the
     // agreement count as detection improves.
     EXPECT_GE(agree, 8);
     EXPECT_EQ(confidentWrong, 0);

@@ -97,7 +97,7 @@ std::vector<glm::ivec2> positions(const Projection& p) {
     return v;
 }
 
-// Each pair's worst |flux out / flux in − 1| over the lone-texel positions at(source), through both
+// Each pair's worst |flux out / flux in − 1| over the lone-texel positions at(source, pair), through both
 // paths, asserted below the pair's bound and printed with `label`; at least minPositions of them
 // on the map. Returns the worst of all.
 template <class Positions>
@@ -113,7 +113,7 @@ double checkLoneTexels(const std::vector<Pair>& pairs, Positions at, const char*
             double worst = 0;
             glm::ivec2 worstAt(0);
             int n = 0;
-            for (const glm::ivec2 q : at(**src)) {
+            for (const glm::ivec2 q : at(**src, pr)) {
                 if (!(**src).texelValid(q.x, q.y)) continue;
                 const double err = std::abs(loneFluxRatio(**src, **dst, q, exact) - 1);
                 if (err > worst) worst = err, worstAt = q;
@@ -168,7 +168,7 @@ TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
         {Layout::Sphere, 192, Layout::LatLong, 64, 0.34},     // sphere 192² → latlong 128×64
         {Layout::Sphere, 192, Layout::Sphere, 48, 0.62},      // sphere 192² → 48²: rim texels, see above
     };
-    checkLoneTexels(pairs, positions, "lone texel", 21);
+    checkLoneTexels(pairs, [](const Projection& p, const Pair&) { return positions(p); }, "lone texel", 21);
 }
 
 // The footprint quads keep a lone texel's flux exactly where every footprint around it is a quad:
@@ -186,20 +186,16 @@ TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
         {Layout::CubeStrip, 64, Layout::CubeStrip, 16, 1e-4},
         {Layout::Sphere, 192, Layout::Sphere, 48, 1e-4},
     };
-    double worstAll = 0;
-    for (const Pair& pr : pairs) {
-        const glm::ivec2 ss = layoutSizeFor(pr.from, pr.fromN), ds = layoutSizeFor(pr.to, pr.toN);
-        auto src = makeProjection(pr.from, ss.x, ss.y);
-        auto dst = makeProjection(pr.to, ds.x, ds.y);
-        ASSERT_TRUE(src.ok() && dst.ok());
-        // Positions on a grid, kept where the direction is away from the special places.
+    // Positions on a grid, kept where the direction is away from the special places.
+    const auto ordinary = [](const Projection& src, const Pair& pr) {
         std::vector<glm::ivec2> at;
-        for (int y = 3; y < ss.y; y += ss.y / 9)
-            for (int x = 5; x < ss.x; x += ss.x / 7) {
-                const auto d = (**src).pixelToDir(Vec2(x + 0.5, y + 0.5));
-                if (!d || std::abs(d->y) > 0.8) continue;                         // latlong poles
-                if (pr.from == Layout::Sphere && std::hypot(x + 0.5 - ss.x / 2.0, y + 0.5 - ss.y / 2.0) > 0.8 * ss.x / 2)
-                    continue;                                                      // the disc's rim
+        const int W = src.width(), H = src.height();
+        for (int y = 3; y < H; y += H / 9)
+            for (int x = 5; x < W; x += W / 7) {
+                const auto d = src.pixelToDir(Vec2(x + 0.5, y + 0.5));
+                if (!d || std::abs(d->y) > 0.8) continue;  // latlong poles
+                if (pr.from == Layout::Sphere && std::hypot(x + 0.5 - W / 2.0, y + 0.5 - H / 2.0) > 0.8 * W / 2)
+                    continue;  // the disc's rim
                 if (pr.from == Layout::CubeStrip || pr.to == Layout::CubeStrip) {  // cube edges
                     const double m = std::max({std::abs(d->x), std::abs(d->y), std::abs(d->z)});
                     int near = 0;
@@ -209,21 +205,9 @@ TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
                 if (pr.to == Layout::Sphere && d->z < -0.6) continue;  // the destination's rim
                 at.push_back({x, y});
             }
-        double worst = 0;
-        for (bool exact : {false, true})
-            for (const glm::ivec2 q : at) {
-                double ratio;
-                ASSERT_NO_FATAL_FAILURE(ratio = loneFluxRatio(**src, **dst, q, exact));
-                worst = std::max(worst, std::abs(ratio - 1));
-            }
-        std::printf("quads: lone texel %s %d → %s %d: %zu positions × 2 paths, worst flux error %.3g\n",
-                    std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
-                    at.size(), worst);
-        EXPECT_GT(at.size(), 10u);
-        EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " → " << layoutName(pr.to);
-        worstAll = std::max(worstAll, worst);
-    }
-    std::printf("quads: worst flux error %.3g\n", worstAll);
+        return at;
+    };
+    checkLoneTexels(pairs, ordinary, "quads: lone texel", 11);
 }
 
 // A lone texel in a latlong's first and last rows (the poles) through the area filter. There the
@@ -242,7 +226,7 @@ TEST(StressResample, AreaFilterKeepsAPoleTexelsFlux) {
         {Layout::LatLong, 128, Layout::Angular, 48, 0.03},
         {Layout::LatLong, 128, Layout::CubeStrip, 16, 0.018},
     };
-    const auto poleRows = [](const Projection& p) {
+    const auto poleRows = [](const Projection& p, const Pair&) {
         std::vector<glm::ivec2> v;
         for (int y : {0, 1, 2, 3, p.height() - 1})
             for (int x = 3; x < p.width(); x += 37) v.push_back({x, y});

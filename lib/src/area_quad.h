@@ -81,8 +81,8 @@ void edgeIntegral(const QuadTable& t, double xa, double ya, double xb, double yb
 /// serve better); no side longer than maxExtent; and the centre's true position near the
 /// corners' mean (where the map bends across the texel, near a latlong's pole, the straight sides
 /// would misplace its edges). Returns the signed area (0: not fair).
-/// Why a quad is or is not fair: Small (under 3 source texels, or under 1 across), Bent (large
-/// enough, but not convex, longer than maxExtent, or bent across), Fair.
+/// Why a quad is or is not fair: Small (under 3 source texels), Thin (under 1 across), Bent
+/// (large and wide enough, but not convex, longer than maxExtent, or bent across), Fair.
 enum class QuadVerdict { Small, Thin, Bent, Fair };
 double fairQuadArea(const double qx[4], const double qy[4], double cx, double cy, double maxExtent,
                     QuadVerdict* verdict = nullptr);

@@ -744,9 +744,9 @@ inline bool polyCandidate(const AreaContext& a, area::QuadVerdict verdict, doubl
     return verdict == area::QuadVerdict::Thin && a.wrapW > 0 && (cy < kPolyPoleRows || cy > a.src.height - kPolyPoleRows);
 }
 
-// Texel (x, y) over its traced footprint: true when written. The caller has found its quad large
-// enough but bent (area::QuadVerdict::Bent).
-bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out, const area::QuadTable* shared = nullptr) {
+// Texel (x, y) over its traced footprint: true when written. The caller has chosen it
+// (polyCandidate, or a quad with a side that is not straight: sidesStraight).
+bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
     if (!a.dstProj.texelValid(x, y)) return false;
     const Vec2 corner[4] = {Vec2(x, y), Vec2(x + 1, y), Vec2(x + 1, y + 1), Vec2(x, y + 1)};  // round the texel
     const Chart dstChart = a.dstProj.chartAt(Vec2(x + 0.5, y + 0.5));
@@ -792,29 +792,18 @@ bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out, c
         lo = std::min(lo, s.x[size_t(k)]), hi = std::max(hi, s.x[size_t(k)]);
         bo = std::min(bo, s.y[size_t(k)]), to = std::max(to, s.y[size_t(k)]);
     }
-    if (!(std::abs(area2) >= 2 * 1.0)) return false;
+    // At least one source pixel of area (a degenerate or folded trace has about none).
+    if (!(std::abs(area2) >= 2.0)) return false;
     int x0, x1, y0, y1;
     quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
     if (double(x1 - x0) * (y1 - y0) > 64.0 * std::abs(area2) + 65536.0) return false;  // a runaway trace
-    // The batch path's block table where the polyline lies inside it (moved by whole widths into
-    // its frame), else one of its own: a closed path's integral does not depend on the table.
-    double shift = 0;
-    if (shared && a.wrapW > 0)
-        shift = a.wrapW * std::round((shared->x0 + 0.5 * shared->w - 0.5 * (lo + hi)) / a.wrapW);
-    const bool inside = shared && shared->w > 0 && std::floor(lo + shift) >= shared->x0 &&
-                        std::ceil(hi + shift) <= shared->x0 + shared->w && std::floor(bo) >= shared->y0 &&
-                        std::ceil(to) <= shared->y0 + shared->h;
-    if (!inside) {
-        shift = 0;
-        area::buildTable(s.table, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
-    }
-    const area::QuadTable& t = inside ? *shared : s.table;
+    area::buildTable(s.table, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
     double acc[kMaxChannels + 1] = {0, 0, 0, 0, 0};
     for (int k = 0; k < m; ++k) {
         const int j = (k + 1) % m;
-        area::edgeIntegral(t, s.x[size_t(k)] + shift, s.y[size_t(k)], s.x[size_t(j)] + shift, s.y[size_t(j)], acc);
+        area::edgeIntegral(s.table, s.x[size_t(k)], s.y[size_t(k)], s.x[size_t(j)], s.y[size_t(j)], acc);
     }
-    return quadMean(a, t, acc, area2 > 0 ? 1.0 : -1.0, out);
+    return quadMean(a, s.table, acc, area2 > 0 ? 1.0 : -1.0, out);
 }
 
 // Integrates the source over destination texel (x, y) with nx × ny sub-samples weighted by the
@@ -1032,9 +1021,9 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 // Its sides straight (00→10, 10→11, 11→01, 01→00), or it is traced.
                 const bool on = b.hmv[r][i] && b.hmf[r][i] && b.vmv[r][i + 1] && b.vmf[r][i + 1] && b.hmv[r + 1][i] &&
                                 b.hmf[r + 1][i] && b.vmv[r][i] && b.vmf[r][i];
+                if (!on) continue;
                 const double mx[4] = {b.hmx[r][i], b.vmx[r][i + 1], b.hmx[r + 1][i], b.vmx[r][i]};
                 const double my[4] = {b.hmy[r][i], b.vmy[r][i + 1], b.hmy[r + 1][i], b.vmy[r][i]};
-                if (!on) continue;
                 if (!sidesStraight(a, qx, qy, mx, my)) {
                     b.quad[r][i] = 8;
                     continue;
@@ -1093,7 +1082,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 for (int i = bi; i < i1; ++i) {
                     if (!b.quad[r][i]) continue;
                     if (b.quad[r][i] == 8) {  // traced through the map (polyTexel)
-                        b.quad[r][i] = polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i], shared ? &b.table : nullptr) ? 1 : 0;
+                        b.quad[r][i] = polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]) ? 1 : 0;
                         continue;
                     }
                     double acc[kMaxChannels + 1];
