@@ -55,6 +55,10 @@ void Projection::rowToDirs(double x0, double step, double y, int count, double* 
     }
 }
 
+void Projection::rowDensities(double x0, double step, double y, int count, double* out) const {
+    for (int i = 0; i < count; ++i) out[i] = solidAngleDensity(Vec2(x0 + i * step, y));
+}
+
 void Projection::dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
                               std::uint8_t* flags) const {
     const double w = width(), h = height();

@@ -103,26 +103,55 @@ public:
     void rowToDirs(double x0, double step, double y, int count, double* dx, double* dy, double* dz,
                    std::uint8_t* valid) const override {
         const int row = std::clamp(int(y / n_), 0, height() / n_ - 1);
-        const int cols = width() / n_;
-        for (int i = 0; i < count; ++i) {
-            const double x = x0 + i * step;
-            const int f = cellFace_[row * 4 + std::clamp(int(x / n_), 0, cols - 1)];
+        forEachCell(x0, step, count, [&](int i0, int i1, int col) {
+            const int f = cellFace_[row * 4 + col];
             if (f < 0) {
-                dx[i] = dy[i] = 0;
-                dz[i] = 1;
-                valid[i] = 0;
-                continue;
+                for (int i = i0; i < i1; ++i) dx[i] = dy[i] = 0, dz[i] = 1, valid[i] = 0;
+                return;
             }
+            // faceCoords per texel, the face's axes hoisted (one branch-free loop per face).
             const FaceAxes& fa = kFaces[f];
-            const Vec2 ab = faceCoords(f, Vec2(x, y));
-            const double vx = fa.c.x + ab.x * fa.u.x + ab.y * fa.v.x, vy = fa.c.y + ab.x * fa.u.y + ab.y * fa.v.y,
-                         vz = fa.c.z + ab.x * fa.u.z + ab.y * fa.v.z;
-            const double inv = 1.0 / std::sqrt(vx * vx + vy * vy + vz * vz);  // length in [1, √3]
-            dx[i] = vx * inv;
-            dy[i] = vy * inv;
-            dz[i] = vz * inv;
-            valid[i] = 1;
+            const bool turned = place_[f].rotated;
+            const double ox = place_[f].col * n_, ly0 = y - place_[f].row * n_;
+            const double b = (turned ? n_ - ly0 : ly0) / n_ * 2.0 - 1.0;
+            const double bx = b * fa.v.x, by = b * fa.v.y, bz = b * fa.v.z, n = n_;
+            for (int i = i0; i < i1; ++i) {
+                const double lx = x0 + i * step - ox;
+                const double a = (turned ? n - lx : lx) / n * 2.0 - 1.0;
+                // In pixelToDir's order of operations: the same bits as the scalar form.
+                const double vx = fa.c.x + a * fa.u.x + bx, vy = fa.c.y + a * fa.u.y + by, vz = fa.c.z + a * fa.u.z + bz;
+                const double inv = 1.0 / std::sqrt(vx * vx + vy * vy + vz * vz);  // length in [1, √3]
+                dx[i] = vx * inv;
+                dy[i] = vy * inv;
+                dz[i] = vz * inv;
+                valid[i] = 1;
+            }
+        });
+    }
+
+    void rowDensities(double x0, double step, double y, int count, double* out) const override {
+        if (!(y >= 0 && y <= height())) {
+            std::fill_n(out, count, 0.0);
+            return;
         }
+        const int row = std::min(int(y / n_), height() / n_ - 1);
+        const double k = 4.0 / (double(n_) * n_), w = width();
+        forEachCell(x0, step, count, [&](int i0, int i1, int col) {
+            const int f = cellFace_[row * 4 + col];
+            if (f < 0) {
+                std::fill(out + i0, out + i1, 0.0);
+                return;
+            }
+            const bool turned = place_[f].rotated;
+            const double ox = place_[f].col * n_, ly0 = y - place_[f].row * n_;
+            const double b = (turned ? n_ - ly0 : ly0) / n_ * 2.0 - 1.0, n = n_;
+            for (int i = i0; i < i1; ++i) {
+                const double x = x0 + i * step, lx = x - ox;
+                const double a = (turned ? n - lx : lx) / n * 2.0 - 1.0;
+                const double r2 = 1.0 + a * a + b * b;
+                out[i] = (x >= 0 && x <= w) ? k / (r2 * std::sqrt(r2)) : 0.0;
+            }
+        });
     }
 
     void dirsToPixels(int count, const double* dx, const double* dy, const double* dz, double* px, double* py,
@@ -189,6 +218,25 @@ public:
     }
 
 private:
+    // Calls fn(i0, i1, col) for the runs of positions x0 + i·step (i < count, step > 0) in one
+    // cell column, col = int(x / n) clamped to the layout's columns, as solidAngleDensity and the
+    // scalar row took it per position.
+    template <class Fn>
+    void forEachCell(double x0, double step, int count, Fn&& fn) const {
+        const int cols = width() / n_;
+        const auto colAt = [&](int i) { return std::clamp(int((x0 + i * step) / n_), 0, cols - 1); };
+        for (int i = 0; i < count;) {
+            const int col = colAt(i);
+            // The run's end from the column's right edge, then corrected to the per-position rule.
+            int e = col == cols - 1 ? count
+                                    : std::clamp(int(std::ceil(((col + 1) * double(n_) - x0) / step)), i + 1, count);
+            while (e > i + 1 && colAt(e - 1) != col) --e;
+            while (e < count && colAt(e) == col) ++e;
+            fn(i, e, col);
+            i = e;
+        }
+    }
+
     int faceOfChart(const Chart& c) const { return std::max(0, cellFace_[(c.y0 / n_) * 4 + c.x0 / n_]); }
 
     // Face coordinates (a, b) of image position p taken in face f's cell (unbounded).

@@ -562,9 +562,11 @@ constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to th
 constexpr double kPolyTolPx = 0.1, kPolyTolRel = 0.02;
 inline double sideTolerance2(double chord2) { return std::max(kPolyTolPx * kPolyTolPx, kPolyTolRel * kPolyTolRel * chord2); }
 constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
-// The corners' and centres' positions on the batch path may be this far from dirToPixel's
-// (Projection::dirsToPixelsWithin): a mean over at least 3 texels moves by less than 1e-3 of the
-// step between neighbouring texels.
+// The corners', centres', sides' midpoints' and sub-samples' positions on the batch path may be
+// this far from dirToPixel's (Projection::dirsToPixelsWithin; the latlong's float kernel, about
+// 9× cheaper per point than its double one, up to about 15700 px wide): a quad's mean over at
+// least 3 texels moves by less than 1e-3 of the step between neighbouring texels, a sub-sample's
+// bilinear or bicubic read by less than 1e-3 of it (as kPointTolerancePx).
 constexpr double kAreaTolerancePx = 1e-3;
 
 // The quad of a texel's corners (positions and charts in the grid's order 00, 10, 01, 11) and
@@ -884,6 +886,7 @@ constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in on
 
 struct AreaBuffers {
     double dx[kAreaBatch], dy[kAreaBatch], dz[kAreaBatch], px[kAreaBatch], py[kAreaBatch];
+    double w[kAreaBatch];  // the sub-samples' solid-angle densities (a destination not equal-area)
     std::uint8_t valid[kAreaBatch], flags[kAreaBatch];
     // Corner directions of the tile's current row (top, bottom: count + 1 each) and the centres.
     double cx[kTile + 1][kTile + 1], cy[kTile + 1][kTile + 1], cz[kTile + 1][kTile + 1];
@@ -978,17 +981,6 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         rotate(count);
         srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.gpx[r], b.gpy[r], b.gfl[r]);
     }
-    // The sides' midpoints' source positions: along the corner rows, and down the columns.
-    for (int r = 0; r <= rows; ++r) {
-        dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r, count, b.dx, b.dy, b.dz, b.hmv[r]);
-        rotate(count);
-        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.hmx[r], b.hmy[r], b.hmf[r]);
-    }
-    for (int r = 0; r < rows; ++r) {
-        dstProj.rowToDirs(tx0, 1.0, ty0 + r + 0.5, count + 1, b.dx, b.dy, b.dz, b.vmv[r]);
-        rotate(count + 1);
-        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count + 1, b.dx, b.dy, b.dz, b.vmx[r], b.vmy[r], b.vmf[r]);
-    }
     // The footprint quads: which texels, the window of source pixels under them all, the table,
     // the edges' integrals (each shared by the two texels on either side), the means.
     const bool wrap = a.wrapW > 0;
@@ -1004,9 +996,15 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             }
             b.ux[r][i] = x;
         }
+    // First the quads of the texels' corners (0: none, or not a fair stand-in); the sides'
+    // midpoints are mapped only for the rows that hold a quad (their sides must be straight): a
+    // tile of footprints under 3 source texels (most of a sphere map 2048² from a latlong 4096)
+    // needs none.
+    bool midRow[kTile + 1] = {};
     for (int r = 0; r < rows; ++r)
         for (int i = 0; i < count; ++i) {
             b.quad[r][i] = 0;
+            b.qarea[r][i] = 0;
             if (!(b.gvl[r][i] && b.gfl[r][i] && b.cv[r][i] && b.cv[r][i + 1] && b.cv[r + 1][i] && b.cv[r + 1][i + 1] &&
                   b.cfl[r][i] && b.cfl[r][i + 1] && b.cfl[r + 1][i] && b.cfl[r + 1][i + 1]))
                 continue;
@@ -1018,6 +1016,36 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             area::QuadVerdict verdict;
             const double ar = footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy, &verdict);
             if (ar != 0) {
+                b.qarea[r][i] = ar;
+                midRow[r] = midRow[r + 1] = true;
+            } else if (polyCandidate(a, verdict, c.y)) {
+                b.quad[r][i] = 8;  // a polyline's, below
+            }
+        }
+    // The sides' midpoints' source positions: along the corner rows, and down the columns.
+    for (int r = 0; r <= rows; ++r) {
+        if (!midRow[r]) continue;
+        dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r, count, b.dx, b.dy, b.dz, b.hmv[r]);
+        rotate(count);
+        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.hmx[r], b.hmy[r], b.hmf[r]);
+    }
+    for (int r = 0; r < rows; ++r) {
+        if (!midRow[r] || !midRow[r + 1]) continue;
+        dstProj.rowToDirs(tx0, 1.0, ty0 + r + 0.5, count + 1, b.dx, b.dy, b.dz, b.vmv[r]);
+        rotate(count + 1);
+        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count + 1, b.dx, b.dy, b.dz, b.vmx[r], b.vmy[r], b.vmf[r]);
+    }
+    for (int r = 0; r < rows; ++r)
+        for (int i = 0; i < count; ++i) {
+            const double ar = b.qarea[r][i];
+            if (ar == 0) continue;
+            const double px[4] = {b.ux[r][i], b.ux[r][i + 1], b.ux[r + 1][i], b.ux[r + 1][i + 1]};
+            const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
+            const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
+            const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
+            double qx[4], qy[4];
+            footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy);
+            {
                 // Its sides straight (00→10, 10→11, 11→01, 01→00), or it is traced.
                 const bool on = b.hmv[r][i] && b.hmf[r][i] && b.vmv[r][i + 1] && b.vmf[r][i + 1] && b.hmv[r + 1][i] &&
                                 b.hmf[r + 1][i] && b.vmv[r][i] && b.vmf[r][i];
@@ -1028,10 +1056,6 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     b.quad[r][i] = 8;
                     continue;
                 }
-            }
-            if (ar == 0) {
-                if (polyCandidate(a, verdict, c.y)) b.quad[r][i] = 8;  // a polyline's, below
-                continue;
             }
             // A quad across the tile frame's cut (its corners unwrapped apart) is integrated on
             // its own: its edges are not its neighbours'.
@@ -1220,11 +1244,14 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             int run = 1;
             while (i + run < count && b.nx[i + run] == nx && b.ny[i + run] == ny && (run + 1) * nx * ny <= kAreaBatch) ++run;
             const int perRow = run * nx, n = perRow * ny;
-            for (int j = 0; j < ny; ++j)
+            const bool densities = nx * ny > 1 && !(uniform > 0);
+            for (int j = 0; j < ny; ++j) {
                 dstProj.rowToDirs(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.dx + j * perRow,
                                   b.dy + j * perRow, b.dz + j * perRow, b.valid + j * perRow);
+                if (densities) dstProj.rowDensities(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.w + j * perRow);
+            }
             rotate(n);
-            srcProj.dirsToPixels(n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+            srcProj.dirsToPixelsWithin(kAreaTolerancePx, n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
             const bool cubic = nx <= 2 && ny <= 2;
             for (int k = 0; k < run; ++k) {
                 const int x = tx0 + i + k;
@@ -1236,9 +1263,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         const int idx = j * perRow + k * nx + s;
                         if (!b.valid[idx]) continue;
                         // On the map (valid), an equal-area destination's density is its constant.
-                        const double w = nx * ny == 1 ? 1.0
-                                         : uniform > 0 ? uniform
-                                                       : dstProj.solidAngleDensity(Vec2(x + (s + 0.5) / nx, y + (j + 0.5) / ny));
+                        const double w = nx * ny == 1 ? 1.0 : uniform > 0 ? uniform : b.w[idx];
                         if (w <= 0) continue;
                         wSum += w;
                         const std::uint8_t flag = b.flags[idx];

@@ -64,6 +64,9 @@ public:
     /// equal-area layout: the sphere map), else 0. Lets the area filter skip solidAngleDensity
     /// per sub-sample.
     virtual double uniformDensity() const { return 0.0; }
+    /// solidAngleDensity at the positions (x0 + i·step, y), i < count, in one call (the area
+    /// filter's sub-sample weights on layouts that are not equal-area).
+    virtual void rowDensities(double x0, double step, double y, int count, double* out) const;
     /// Does texel (x, y) hold a sample of the map (its centre lies on the map)?
     virtual bool texelValid(int x, int y) const;
     /// The chart that contains an image position (for seam-aware interpolation).
