@@ -2,7 +2,7 @@
 // OpenCV's cv::remap on precomputed maps as the baseline in the same process.
 //
 //   bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] [--threads 1,2]
-//                 [--random] [--rotate] [--csv out.csv]
+//                 [--random] [--rotate] [--area-samples 64,8,2] [--csv out.csv]
 //
 // --large: only the 4096×2048 → 2048² case; --filters: a subset (nearest, bilinear, bicubic, area);
 // --no-cv: skip the cv::remap baseline (for profiling the library alone); --threads: the thread
@@ -10,7 +10,9 @@
 // of the analytic environment (no error is computed then: the column says nan);
 // --rotate: sphmap with a rotation (yaw 37°, pitch −21°, roll 12°; cv::remap's maps then include
 // it, so it costs cv::remap nothing; the error column then compares with the unrotated truth:
-// ignore it).
+// ignore it); --area-samples: time `area` once per cap on its sub-samples per axis
+// (ResampleOptions::maxAreaSamples, `sphmap convert --area-samples`; default 64): the trade of
+// time against error at the sphere map's rim, whose thin texels take the most sub-samples.
 //
 // Each case is timed `repeats` times; the table gives the best wall time and the best process
 // CPU time (CLOCK_PROCESS_CPUTIME_ID, all threads together: steadier than wall time on a loaded
@@ -77,12 +79,13 @@ struct Row {
 int main(int argc, char** argv) {
     bool quick = false, large = false, withCv = true, random = false, rotate = false;
     std::vector<int> threadCounts = {1, 2};
+    std::vector<int> areaCaps = {64};  // ResampleOptions::maxAreaSamples per area run
     int repeats = 0;
     std::vector<Filter> filters = {Filter::Nearest, Filter::Bilinear, Filter::Bicubic, Filter::Area};
     std::string csv = "bench_convert.csv";
     const auto usage = [] {
         std::fprintf(stderr, "usage: bench_convert [--quick] [--large] [--repeats N] [--filters a,b,...] [--no-cv] "
-                             "[--threads 1,2] [--random] [--rotate] [--csv out.csv]\n");
+                             "[--threads 1,2] [--random] [--rotate] [--area-samples 64,8,2] [--csv out.csv]\n");
         return 2;
     };
     for (int i = 1; i < argc; ++i) {
@@ -114,6 +117,16 @@ int main(int argc, char** argv) {
                 if (!f) return usage();
                 filters.push_back(*f);
                 a = b + 1;
+            }
+        } else if (!std::strcmp(argv[i], "--area-samples") && i + 1 < argc) {
+            areaCaps.clear();
+            std::string list = argv[++i];
+            for (size_t p = 0; p <= list.size();) {
+                const size_t q = std::min(list.find(',', p), list.size());
+                const int v = std::atoi(list.substr(p, q - p).c_str());
+                if (v < 1) return usage();
+                areaCaps.push_back(v);
+                p = q + 1;
             }
         } else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
         else return usage();
@@ -182,17 +195,17 @@ int main(int argc, char** argv) {
             report("cv::remap (maps given)", threads, s, out);
         }
         cv::setNumThreads(-1);
-        for (Filter f : filters) {
-            for (int threads : threadCounts) {
-                // resampleInto reuses the output's storage across repeats, as cv::remap reuses cvDst.
-                Image out;
-                const Timing s = bestSeconds(repeats, [&] {
-                    if (!resampleInto(out, srcImg, *src, *dst, ResampleOptions{.filter = f, .sourceFromDest = R, .threads = threads}))
-                        std::abort();
-                });
-                report("sphmap " + std::string(filterName(f)), threads, s, out);
-            }
-        }
+        for (Filter f : filters)
+            for (int cap : f == Filter::Area ? areaCaps : std::vector<int>{64})
+                for (int threads : threadCounts) {
+                    // resampleInto reuses the output's storage across repeats, as cv::remap reuses cvDst.
+                    Image out;
+                    const ResampleOptions o{.filter = f, .sourceFromDest = R, .threads = threads, .maxAreaSamples = cap};
+                    const Timing s = bestSeconds(repeats, [&] {
+                        if (!resampleInto(out, srcImg, *src, *dst, o)) std::abort();
+                    });
+                    report("sphmap " + std::string(filterName(f)) + (cap != 64 ? " ≤" + std::to_string(cap) : ""), threads, s, out);
+                }
     }
     if (FILE* fcsv = std::fopen(csv.c_str(), "w")) {
         std::fprintf(fcsv, "method,src_w,src_h,dst_n,threads,seconds,cpu_seconds,ns_per_px,rel_rmse,front_rel_rmse\n");

@@ -845,15 +845,17 @@ void areaIntegrate(const AreaContext& a, int x, int y, int nx, int ny, float* ou
 // Bicubic read (float) of the 4×4 texels around p when they are all inside one chart and valid
 // (sampleBicubic's direct case), NC = 3 or 4 channels; false (nothing written) otherwise or when
 // a four-float read could pass the image's end. clampedOut: the undershoot clamp applied.
+// oneChart: the source is one chart, `whole` (else chartAt is asked); full: proj.chartsAreFull().
 template <int NC>
-inline bool bicubicDirect(const Image& src, const Projection& proj, double px, double py, __m128& r, bool& clampedOut) {
+inline bool bicubicDirect(const Image& src, const Projection& proj, bool oneChart, const Chart& whole, bool full, double px,
+                          double py, __m128& r, bool& clampedOut) {
     const double fx = px - 0.5, fy = py - 0.5;
     const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
     if (x0 < 1 || y0 < 1 || x0 + 2 >= src.width || y0 + 2 >= src.height) return false;
-    const Chart chart = proj.chartAt(Vec2(px, py));
+    const Chart chart = oneChart ? whole : proj.chartAt(Vec2(px, py));
     if (!(x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
-          (proj.chartsAreFull() || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) &&
-                                    proj.texelValid(x0 - 1, y0 + 2) && proj.texelValid(x0 + 2, y0 + 2)))))
+          (full || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) && proj.texelValid(x0 - 1, y0 + 2) &&
+                    proj.texelValid(x0 + 2, y0 + 2)))))
         return false;
     const size_t rowStride = size_t(src.width) * NC;
     const float* base = src.pixels.data() + size_t(y0 - 1) * rowStride + size_t(x0 - 1) * NC;
@@ -880,6 +882,31 @@ inline bool bicubicDirect(const Image& src, const Projection& proj, double px, d
     // Finite in, finite out: a sum of huge taps may overflow float; clamp as sampleBicubic does.
     r = _mm_max_ps(_mm_min_ps(acc, _mm_set1_ps(3.4e38f)), _mm_set1_ps(-3.4e38f));
     return true;
+}
+
+// bilinearInterior (a flag-2 position: the 2×2 texels interior) in four float lanes, NC = 3 or 4,
+// the same operations per channel; false when a four-float read could pass the image's end.
+template <int NC>
+inline bool bilinearDirect(const Image& src, double px, double py, __m128& r) {
+    const double fx = px - 0.5, fy = py - 0.5;
+    const int x0 = int(fx), y0 = int(fy);
+    const size_t rowStride = size_t(src.width) * NC;
+    const float* v00 = src.pixels.data() + size_t(y0) * rowStride + size_t(x0) * NC;
+    if (v00 + rowStride + NC + 4 > src.pixels.data() + src.pixels.size()) return false;
+    const __m128 ax = _mm_set1_ps(float(fx - x0)), ay = _mm_set1_ps(float(fy - y0));
+    const __m128 a = _mm_loadu_ps(v00), b = _mm_loadu_ps(v00 + NC), c = _mm_loadu_ps(v00 + rowStride),
+                 d = _mm_loadu_ps(v00 + rowStride + NC);
+    const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(b, a)));
+    const __m128 bot = _mm_add_ps(c, _mm_mul_ps(ax, _mm_sub_ps(d, c)));
+    r = _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+    return true;
+}
+
+// acc[0..3] += w · r (double accumulation of a float read's four lanes).
+inline void accumulate4(__m128d& lo, __m128d& hi, double w, __m128 r) {
+    const __m128d wv = _mm_set1_pd(w);
+    lo = _mm_add_pd(lo, _mm_mul_pd(wv, _mm_cvtps_pd(r)));
+    hi = _mm_add_pd(hi, _mm_mul_pd(wv, _mm_cvtps_pd(_mm_movehl_ps(r, r))));
 }
 
 constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in one batch: every texel's fit
@@ -948,6 +975,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     const int count = tx1 - tx0, nc = src.channels;
     const int outNc = dst.channels;
     const double uniform = dstProj.uniformDensity();
+    const bool full = srcProj.chartsAreFull();
     const auto zero = [outNc](float* out) {
         for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
     };
@@ -1256,6 +1284,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             for (int k = 0; k < run; ++k) {
                 const int x = tx0 + i + k;
                 double acc[kMaxChannels] = {0, 0, 0, 0};
+                __m128d lo = _mm_setzero_pd(), hi = _mm_setzero_pd();  // the reads in four lanes (NC 3, 4)
                 double wSum = 0, wCovered = 0;
                 float v[kMaxChannels];
                 for (int j = 0; j < ny; ++j) {
@@ -1269,19 +1298,18 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         const std::uint8_t flag = b.flags[idx];
                         if (flag == 0) continue;
                         const Vec2 p(b.px[idx], b.py[idx]);
-                        if (cubic) {
-                            bool cl = false;
+                        if constexpr (NC == 3 || NC == 4) {
                             __m128 r;
-                            if constexpr (NC == 3 || NC == 4) {
-                                if (flag == 2 && bicubicDirect<NC>(src, srcProj, p.x, p.y, r, cl)) {
-                                    alignas(16) float t4[4];
-                                    _mm_store_ps(t4, r);
-                                    for (int c = 0; c < NC; ++c) acc[c] += w * t4[c];
-                                    clamped += cl;
-                                    wCovered += w;
-                                    continue;
-                                }
+                            bool cl = false;
+                            if (flag == 2 && (cubic ? bicubicDirect<NC>(src, srcProj, a.oneChart, a.whole, full, p.x, p.y, r, cl)
+                                                    : bilinearDirect<NC>(src, p.x, p.y, r))) {
+                                accumulate4(lo, hi, w, r);
+                                clamped += cl;
+                                wCovered += w;
+                                continue;
                             }
+                        }
+                        if (cubic) {
                             clamped += sampleBicubic(src, srcProj, p, v);
                         } else if (flag == 2) {
                             bilinearInterior(src, p.x, p.y, v);
@@ -1291,6 +1319,12 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
                         wCovered += w;
                     }
+                }
+                if constexpr (NC == 3 || NC == 4) {
+                    alignas(16) double l4[4];
+                    _mm_store_pd(l4, lo);
+                    _mm_store_pd(l4 + 2, hi);
+                    for (int c = 0; c < NC; ++c) acc[c] += l4[c];
                 }
                 float* out = dst.at(x, y);
                 if (wSum <= 0) {
