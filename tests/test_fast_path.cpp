@@ -209,6 +209,40 @@ void checkDirections(bool avx2) {
     fast::useAvx2(true);
 }
 
+// Densities: rowDensities (the area filter's sub-sample weights, one call per row) against
+// solidAngleDensity per position, on every layout, at texel centres, a sub-texel lattice, rows
+// and columns past the image's edges (density 0 there) and a zero step. The cube's is its own
+// (runs of one face), the others the per-position default: the same expression, so equal to
+// rounding (1e-15 relative).
+TEST(FastPath, RowDensitiesAgreeWithSolidAngleDensity) {
+    for (Layout l : kFastLayouts)
+        for (int size : {33, 64}) {
+            auto proj = makeN(l, size);
+            const int W = proj->width(), H = proj->height();
+            std::vector<double> rows = {-0.5, 0.0, H * 0.25 + 0.3, double(H), H + 0.5};
+            for (int yi = 0; yi < H; ++yi) rows.push_back(yi + 0.5);
+            double worst = 0;
+            size_t checked = 0;
+            for (auto [x0, step] : {std::pair{0.5, 1.0}, std::pair{-1.125, 0.25}, std::pair{1.0 / 6, 1.0 / 3}, std::pair{7.25, 0.0}}) {
+                const int m = int((W + 2 - x0) / (step > 0 ? step : 1.0));
+                std::vector<double> w(size_t(m), -1.0);
+                for (double y : rows) {
+                    proj->rowDensities(x0, step, y, m, w.data());
+                    for (int i = 0; i < m; ++i) {
+                        const double want = proj->solidAngleDensity(Vec2(x0 + i * step, y));
+                        ASSERT_TRUE(std::isfinite(w[size_t(i)])) << layoutName(l) << " at " << x0 + i * step << ", " << y;
+                        worst = std::max(worst, std::abs(w[size_t(i)] - want) / std::max(want, 1e-300));
+                        if (want == 0) ASSERT_EQ(w[size_t(i)], 0.0) << layoutName(l) << " at " << x0 + i * step << ", " << y;
+                        ++checked;
+                    }
+                }
+            }
+            EXPECT_LT(worst, 1e-15) << layoutName(l) << " " << size;
+            std::printf("%s %d: %zu densities, worst relative difference %.3g\n", std::string(layoutName(l)).c_str(), W,
+                        checked, worst);
+        }
+}
+
 TEST(FastPath, DirectionsAgreeWithTheExactPathAvx2) { checkDirections(true); }
 TEST(FastPath, DirectionsAgreeWithTheExactPathPortable) { checkDirections(false); }
 

@@ -218,9 +218,9 @@ public:
     }
 
 private:
-    // Calls fn(i0, i1, col) for the runs of positions x0 + i·step (i < count, step > 0) in one
-    // cell column, col = int(x / n) clamped to the layout's columns, as solidAngleDensity and the
-    // scalar row took it per position.
+    // Calls fn(i0, i1, col) for the runs of positions x0 + i·step (i < count) in one cell column,
+    // col = int(x / n) clamped to the layout's columns, as solidAngleDensity and the scalar row
+    // take it per position (any step: the runs are found for step > 0 and checked per position).
     template <class Fn>
     void forEachCell(double x0, double step, int count, Fn&& fn) const {
         const int cols = width() / n_;
@@ -228,8 +228,8 @@ private:
         for (int i = 0; i < count;) {
             const int col = colAt(i);
             // The run's end from the column's right edge, then corrected to the per-position rule.
-            int e = col == cols - 1 ? count
-                                    : std::clamp(int(std::ceil(((col + 1) * double(n_) - x0) / step)), i + 1, count);
+            const double guess = std::ceil(((col + 1) * double(n_) - x0) / step);  // NaN or ±Inf for step ≤ 0: i + 1
+            int e = col == cols - 1 ? count : guess >= count ? count : guess > i + 1 ? int(guess) : i + 1;
             while (e > i + 1 && colAt(e - 1) != col) --e;
             while (e < count && colAt(e) == col) ++e;
             fn(i, e, col);
