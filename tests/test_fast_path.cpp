@@ -418,6 +418,40 @@ TEST(FastPath, AreaAgreesWithTheExactPath) {
                 worstAll, 100 * worstTieFraction);
 }
 
+// The same at a size where the latlong's float kernel would matter (≤ 1.3e-4 px at 1024 wide):
+// a random latlong 1024×512 into a sphere map 512² rotated and a cube of 256² faces. With the
+// float kernel for the footprints' corners and centres (the build before) this failed: 12 and 74
+// values off by more than 1e-5, the worst by 0.022 and 0.050, texels that chose another method
+// (quad or sub-samples, or other counts) than on the exact path. Bound: as above (float sums,
+// float output), 1e-5.
+TEST(FastPath, AreaAgreesWithTheExactPathAtFullSize) {
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<float> u(0, 1);
+    auto src = makeProjection(Layout::LatLong, 1024, 512).value();
+    Image img(1024, 512, 3);
+    for (float& v : img.pixels) v = u(rng);
+    for (bool cube : {false, true}) {
+        auto dst = (cube ? makeProjection(Layout::CubeStrip, 256, 6 * 256) : makeProjection(Layout::Sphere, 512, 512)).value();
+        ResampleOptions o;
+        o.filter = Filter::Area;
+        if (!cube) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
+        auto fast = resample(img, *src, *dst, o);
+        o.exact = true;
+        auto exact = resample(img, *src, *dst, o);
+        ASSERT_TRUE(fast.ok() && exact.ok());
+        double worst = 0;
+        size_t over = 0;
+        for (size_t k = 0; k < fast->pixels.size(); ++k) {
+            const double d = std::abs(double(fast->pixels[k]) - exact->pixels[k]);
+            worst = std::max(worst, d);
+            over += d > 1e-5;
+        }
+        std::printf("area fast vs exact, latlong 1024 → %s: worst %.3g, %zu values over 1e-5\n", cube ? "cube 256" : "sphere 512 rotated",
+                    worst, over);
+        EXPECT_EQ(over, 0u) << (cube ? "cube" : "sphere");
+    }
+}
+
 // The reused-destination form writes every texel (the fast path skips the initial fill).
 TEST(FastPath, ReusedDestinationIsOverwritten) {
     auto src = makeN(Layout::LatLong, 32);

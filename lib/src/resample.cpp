@@ -562,12 +562,13 @@ constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to th
 constexpr double kPolyTolPx = 0.1, kPolyTolRel = 0.02;
 inline double sideTolerance2(double chord2) { return std::max(kPolyTolPx * kPolyTolPx, kPolyTolRel * kPolyTolRel * chord2); }
 constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
-// The corners', centres', sides' midpoints' and sub-samples' positions on the batch path may be
-// this far from dirToPixel's (Projection::dirsToPixelsWithin; the latlong's float kernel, about
-// 9× cheaper per point than its double one, up to about 15700 px wide): a quad's mean over at
-// least 3 texels moves by less than 1e-3 of the step between neighbouring texels, a sub-sample's
-// bilinear or bicubic read by less than 1e-3 of it (as kPointTolerancePx).
-constexpr double kAreaTolerancePx = 1e-3;
+// The area filter's batch path maps every point (corners, centres, sides' midpoints, sub-samples)
+// with the exact dirsToPixels, not the point filters' dirsToPixelsWithin: with the latlong's float
+// kernel (≤ 2.6e-4 px at 4096 wide) a texel near one of the method choices (quad or sub-samples,
+// the counts) could fall the other way than on the exact path, and a random latlong 2048×1024 →
+// sphere map 1024² (rotated) had 2 078 values off the exact path by more than 1e-5, the worst by
+// 0.073; with the exact kernel none, worst 1.8e-7, at the same time (986 against 995 ms at 4096 →
+// 2048, within the noise: FastPath.AreaAgreesWithTheExactPathAtFullSize).
 
 // The quad of a texel's corners (positions and charts in the grid's order 00, 10, 01, 11) and
 // centre, as quadIntegral takes it (00, 10, 11, 01, a latlong's seam unwrapped near corner 00):
@@ -997,7 +998,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         std::copy_n(b.cy[r], count + 1, b.dy);
         std::copy_n(b.cz[r], count + 1, b.dz);
         rotate(count + 1);
-        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count + 1, b.dx, b.dy, b.dz, b.cpx[r], b.cpy[r], b.cfl[r]);
+        srcProj.dirsToPixels(count + 1, b.dx, b.dy, b.dz, b.cpx[r], b.cpy[r], b.cfl[r]);
         for (int i = 0; i <= count; ++i)
             if (b.cv[r][i] && b.cfl[r][i]) b.cch[r][i] = a.oneChart ? a.whole : srcProj.chartAt(Vec2(b.cpx[r][i], b.cpy[r][i]));
     };
@@ -1007,7 +1008,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     for (int r = 0; r < rows; ++r) {
         dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r + 0.5, count, b.dx, b.dy, b.dz, b.gvl[r]);
         rotate(count);
-        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.gpx[r], b.gpy[r], b.gfl[r]);
+        srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.gpx[r], b.gpy[r], b.gfl[r]);
     }
     // The footprint quads: which texels, the window of source pixels under them all, the table,
     // the edges' integrals (each shared by the two texels on either side), the means.
@@ -1055,13 +1056,13 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         if (!midRow[r]) continue;
         dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r, count, b.dx, b.dy, b.dz, b.hmv[r]);
         rotate(count);
-        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count, b.dx, b.dy, b.dz, b.hmx[r], b.hmy[r], b.hmf[r]);
+        srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.hmx[r], b.hmy[r], b.hmf[r]);
     }
     for (int r = 0; r < rows; ++r) {
         if (!midRow[r] || !midRow[r + 1]) continue;
         dstProj.rowToDirs(tx0, 1.0, ty0 + r + 0.5, count + 1, b.dx, b.dy, b.dz, b.vmv[r]);
         rotate(count + 1);
-        srcProj.dirsToPixelsWithin(kAreaTolerancePx, count + 1, b.dx, b.dy, b.dz, b.vmx[r], b.vmy[r], b.vmf[r]);
+        srcProj.dirsToPixels(count + 1, b.dx, b.dy, b.dz, b.vmx[r], b.vmy[r], b.vmf[r]);
     }
     for (int r = 0; r < rows; ++r)
         for (int i = 0; i < count; ++i) {
@@ -1279,7 +1280,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 if (densities) dstProj.rowDensities(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.w + j * perRow);
             }
             rotate(n);
-            srcProj.dirsToPixelsWithin(kAreaTolerancePx, n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
+            srcProj.dirsToPixels(n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
             const bool cubic = nx <= 2 && ny <= 2;
             for (int k = 0; k < run; ++k) {
                 const int x = tx0 + i + k;
