@@ -26,7 +26,10 @@ struct Scene {
 Scene makeScene(int shiftX = 0, int shiftY = 0) {
     Scene s;
     auto in = readImage(std::string(SPHMAP_SHARED_DATA) + "/hdri/polyhaven_studio.hdr");
-    EXPECT_TRUE(in.ok()) << in.message();
+    if (!in.ok()) {  // an empty scene: the merge then fails, and the test with it (not a crash)
+        ADD_FAILURE() << in.message();
+        return s;
+    }
     s.hdr = in->image;
     std::vector<float> lum;
     for (size_t i = 0; i < s.hdr.pixelCount(); i += 7) lum.push_back(s.hdr.pixels[3 * i + 1]);
