@@ -11,7 +11,7 @@
 // --rotate: sphmap with a rotation (yaw 37°, pitch −21°, roll 12°; cv::remap's maps then include
 // it, so it costs cv::remap nothing; the error column then compares with the unrotated truth:
 // ignore it); --area-samples: time `area` once per cap on its sub-samples per axis
-// (ResampleOptions::maxAreaSamples, `sphmap convert --area-samples`; default 64): the trade of
+// (ResampleOptions::maxAreaSamples, a library option only; default 64): the trade of
 // time against error at the sphere map's rim, whose thin texels take the most sub-samples.
 //
 // Each case is timed `repeats` times; the table gives the best wall time and the best process

@@ -111,13 +111,10 @@ public:
             }
             // faceCoords per texel, the face's axes hoisted (one branch-free loop per face).
             const FaceAxes& fa = kFaces[f];
-            const bool turned = place_[f].rotated;
-            const double ox = place_[f].col * n_, ly0 = y - place_[f].row * n_;
-            const double b = (turned ? n_ - ly0 : ly0) / n_ * 2.0 - 1.0;
-            const double bx = b * fa.v.x, by = b * fa.v.y, bz = b * fa.v.z, n = n_;
+            const FaceRow fr = faceRow(f, y);
+            const double bx = fr.b * fa.v.x, by = fr.b * fa.v.y, bz = fr.b * fa.v.z;
             for (int i = i0; i < i1; ++i) {
-                const double lx = x0 + i * step - ox;
-                const double a = (turned ? n - lx : lx) / n * 2.0 - 1.0;
+                const double a = fr.a(x0 + i * step);
                 // In pixelToDir's order of operations: the same bits as the scalar form.
                 const double vx = fa.c.x + a * fa.u.x + bx, vy = fa.c.y + a * fa.u.y + by, vz = fa.c.z + a * fa.u.z + bz;
                 const double inv = 1.0 / std::sqrt(vx * vx + vy * vy + vz * vz);  // length in [1, √3]
@@ -142,13 +139,10 @@ public:
                 std::fill(out + i0, out + i1, 0.0);
                 return;
             }
-            const bool turned = place_[f].rotated;
-            const double ox = place_[f].col * n_, ly0 = y - place_[f].row * n_;
-            const double b = (turned ? n_ - ly0 : ly0) / n_ * 2.0 - 1.0, n = n_;
+            const FaceRow fr = faceRow(f, y);
             for (int i = i0; i < i1; ++i) {
-                const double x = x0 + i * step, lx = x - ox;
-                const double a = (turned ? n - lx : lx) / n * 2.0 - 1.0;
-                const double r2 = 1.0 + a * a + b * b;
+                const double x = x0 + i * step, a = fr.a(x);
+                const double r2 = 1.0 + a * a + fr.b * fr.b;
                 out[i] = (x >= 0 && x <= w) ? k / (r2 * std::sqrt(r2)) : 0.0;
             }
         });
@@ -218,6 +212,22 @@ public:
     }
 
 private:
+    // faceCoords along one image row y of face f: b for the row, a(x) per position (the same
+    // operations as faceCoords, so the same bits).
+    struct FaceRow {
+        bool turned;
+        double ox, n, b;
+        double a(double x) const {
+            const double lx = x - ox;
+            return (turned ? n - lx : lx) / n * 2.0 - 1.0;
+        }
+    };
+    FaceRow faceRow(int f, double y) const {
+        const bool turned = place_[f].rotated;
+        const double ly = y - place_[f].row * n_;
+        return {turned, double(place_[f].col * n_), double(n_), (turned ? n_ - ly : ly) / n_ * 2.0 - 1.0};
+    }
+
     // Calls fn(i0, i1, col) for the runs of positions x0 + i·step (i < count) in one cell column,
     // col = int(x / n) clamped to the layout's columns, as solidAngleDensity and the scalar row
     // take it per position (any step: the runs are found for step > 0 and checked per position).

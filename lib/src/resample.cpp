@@ -1030,6 +1030,15 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     // tile of footprints under 3 source texels (most of a sphere map 2048² from a latlong 4096)
     // needs none.
     bool midRow[kTile + 1] = {};
+    // Texel (r, i)'s corner quad (footprintQuad: qx, qy unwrapped; px its corners in the grid's
+    // order), both passes the same numbers.
+    const auto texelQuad = [&](int r, int i, double px[4], double qx[4], double qy[4], area::QuadVerdict* verdict) {
+        px[0] = b.ux[r][i], px[1] = b.ux[r][i + 1], px[2] = b.ux[r + 1][i], px[3] = b.ux[r + 1][i + 1];
+        const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
+        const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
+        const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
+        return footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy, verdict);
+    };
     for (int r = 0; r < rows; ++r)
         for (int i = 0; i < count; ++i) {
             b.quad[r][i] = 0;
@@ -1037,17 +1046,13 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             if (!(b.gvl[r][i] && b.gfl[r][i] && b.cv[r][i] && b.cv[r][i + 1] && b.cv[r + 1][i] && b.cv[r + 1][i + 1] &&
                   b.cfl[r][i] && b.cfl[r][i + 1] && b.cfl[r + 1][i] && b.cfl[r + 1][i + 1]))
                 continue;
-            const double px[4] = {b.ux[r][i], b.ux[r][i + 1], b.ux[r + 1][i], b.ux[r + 1][i + 1]};
-            const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
-            const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
-            const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
-            double qx[4], qy[4];
+            double px[4], qx[4], qy[4];
             area::QuadVerdict verdict;
-            const double ar = footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy, &verdict);
+            const double ar = texelQuad(r, i, px, qx, qy, &verdict);
             if (ar != 0) {
                 b.qarea[r][i] = ar;
                 midRow[r] = midRow[r + 1] = true;
-            } else if (polyCandidate(a, verdict, c.y)) {
+            } else if (polyCandidate(a, verdict, b.gpy[r][i])) {
                 b.quad[r][i] = 8;  // a polyline's, below
             }
         }
@@ -1068,23 +1073,17 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         for (int i = 0; i < count; ++i) {
             const double ar = b.qarea[r][i];
             if (ar == 0) continue;
-            const double px[4] = {b.ux[r][i], b.ux[r][i + 1], b.ux[r + 1][i], b.ux[r + 1][i + 1]};
-            const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
-            const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
-            const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
-            double qx[4], qy[4];
-            footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy);
-            {
-                // Its sides straight (00→10, 10→11, 11→01, 01→00), or it is traced.
-                const bool on = b.hmv[r][i] && b.hmf[r][i] && b.vmv[r][i + 1] && b.vmf[r][i + 1] && b.hmv[r + 1][i] &&
-                                b.hmf[r + 1][i] && b.vmv[r][i] && b.vmf[r][i];
-                if (!on) continue;
-                const double mx[4] = {b.hmx[r][i], b.vmx[r][i + 1], b.hmx[r + 1][i], b.vmx[r][i]};
-                const double my[4] = {b.hmy[r][i], b.vmy[r][i + 1], b.hmy[r + 1][i], b.vmy[r][i]};
-                if (!sidesStraight(a, qx, qy, mx, my)) {
-                    b.quad[r][i] = 8;
-                    continue;
-                }
+            double px[4], qx[4], qy[4];
+            texelQuad(r, i, px, qx, qy, nullptr);
+            // Its sides straight (00→10, 10→11, 11→01, 01→00), or it is traced.
+            const bool on = b.hmv[r][i] && b.hmf[r][i] && b.vmv[r][i + 1] && b.vmf[r][i + 1] && b.hmv[r + 1][i] &&
+                            b.hmf[r + 1][i] && b.vmv[r][i] && b.vmf[r][i];
+            if (!on) continue;
+            const double mx[4] = {b.hmx[r][i], b.vmx[r][i + 1], b.hmx[r + 1][i], b.vmx[r][i]};
+            const double my[4] = {b.hmy[r][i], b.vmy[r][i + 1], b.hmy[r + 1][i], b.vmy[r][i]};
+            if (!sidesStraight(a, qx, qy, mx, my)) {
+                b.quad[r][i] = 8;
+                continue;
             }
             // A quad across the tile frame's cut (its corners unwrapped apart) is integrated on
             // its own: its edges are not its neighbours'.
