@@ -85,6 +85,11 @@ if(SPHMAP_BUILD_VIEWER AND EXISTS ${CMAKE_SOURCE_DIR}/viewer/CMakeLists.txt)
   add_subdirectory(viewer)
 endif()
 
+# The generated mirror-ball corpus (tests/corpus): used by the tests and by bench_crop_corpus.
+if(SPHMAP_BUILD_BENCH OR SPHMAP_BUILD_TESTS)
+  add_subdirectory(tests/corpus)
+endif()
+
 if(SPHMAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -321,6 +321,79 @@ std::optional<BallOutline> robustEllipse(const std::vector<Vec2>& pts, BallOutli
     return cur;
 }
 
+// The perspective silhouette: the cone of rays tangent to the ball, three parameters (its
+// axis and half-angle β). An edge point's ray d lies on it when angle(d, axis) = β, so the fit
+// is a small circle on the sphere of ray directions (Gauss–Newton, Tukey weights on the pixel
+// distance to the cone's ellipse). Exact for a ball anywhere in the frame.
+std::optional<BallCone> fitCone(const std::vector<Vec2>& pts, const BallCone& start, const PinholeCamera& cam,
+                                const std::vector<double>& w0) {
+    Vec3 a = glm::normalize(start.axis);
+    double beta = start.betaRad;
+    std::vector<Vec3> d(pts.size());
+    std::vector<double> g(pts.size());
+    const Vec3 optical(0, 0, -1);
+    for (size_t i = 0; i < pts.size(); ++i) {
+        d[i] = cam.rayThrough(pts[i]);
+        // Pixels per radian across the cone, near enough for weights: f / cos² of the ray's angle
+        // to the optical axis.
+        const double c = std::max(0.05, glm::dot(d[i], optical));
+        g[i] = cam.focalPx / (c * c);
+    }
+    for (int it = 0; it < 20; ++it) {
+        const Vec3 helper = std::abs(a.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+        const Vec3 e1 = glm::normalize(glm::cross(a, helper)), e2 = glm::cross(a, e1);
+        double A[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, b[3] = {0, 0, 0};
+        for (size_t i = 0; i < pts.size(); ++i) {
+            if (w0[i] <= 0) continue;
+            const double ca = std::clamp(glm::dot(d[i], a), -1.0, 1.0), sa = std::sqrt(std::max(1e-12, 1 - ca * ca));
+            const double res = std::acos(ca) - beta;
+            const double J[3] = {-glm::dot(d[i], e1) / sa, -glm::dot(d[i], e2) / sa, -1.0};
+            const double w = w0[i] * g[i] * g[i];
+            for (int p = 0; p < 3; ++p) {
+                b[p] -= w * J[p] * res;
+                for (int q = 0; q < 3; ++q) A[p][q] += w * J[p] * J[q];
+            }
+        }
+        cv::Matx33d M(A[0][0], A[0][1], A[0][2], A[1][0], A[1][1], A[1][2], A[2][0], A[2][1], A[2][2]);
+        cv::Vec3d B(b[0], b[1], b[2]), x;
+        if (!cv::solve(M, B, x, cv::DECOMP_CHOLESKY)) return std::nullopt;
+        a = glm::normalize(a + x[0] * e1 + x[1] * e2);
+        beta += x[2];
+        if (!(beta > 0) || !(beta < 0.5 * kPi) || !std::isfinite(a.x)) return std::nullopt;
+        if (std::abs(x[0]) + std::abs(x[1]) + std::abs(x[2]) < 1e-12) break;
+    }
+    return BallCone{a, beta};
+}
+
+// Robust cone fit from a start outline: IRLS with Tukey weights on the pixel distances to the
+// cone's ellipse. Returns the cone's ellipse.
+std::optional<BallOutline> robustCone(const std::vector<Vec2>& pts, const BallOutline& start, const PinholeCamera& cam,
+                                      double minScale, std::vector<double>* residuals) {
+    if (pts.size() < 4) return std::nullopt;
+    auto cone = coneFromOutline(start, cam);
+    if (!cone) return std::nullopt;
+    BallOutline cur = outlineFromCone(*cone, cam);
+    std::vector<double> e(pts.size()), w(pts.size(), 1.0);
+    for (int outer = 0; outer < 8; ++outer) {
+        for (size_t i = 0; i < pts.size(); ++i) e[i] = ellipseResidual(cur, pts[i]);
+        std::vector<double> ae(e.size());
+        for (size_t i = 0; i < e.size(); ++i) ae[i] = std::abs(e[i]);
+        const double scale = std::max(minScale, 1.4826 * median(ae));
+        const double cT = 4.685 * scale;
+        for (size_t i = 0; i < e.size(); ++i) {
+            const double q = e[i] / cT;
+            w[i] = std::abs(q) < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
+        }
+        auto next = fitCone(pts, *cone, cam, w);
+        if (!next) return std::nullopt;
+        cone = next;
+        cur = outlineFromCone(*cone, cam);
+    }
+    for (size_t i = 0; i < pts.size(); ++i) e[i] = ellipseResidual(cur, pts[i]);
+    if (residuals) *residuals = e;
+    return cur;
+}
+
 std::optional<BallOutline> kasaCircle(const std::vector<Vec2>& pts) {
     if (pts.size() < 3) return std::nullopt;
     Vec2 m(0.0);
@@ -349,13 +422,44 @@ struct Fit {
     std::vector<EdgePoint> edges;
     int rays = 0, valid = 0, inliers = 0;
     double rms = 0, gapDeg = 360, score = 0;
+    double support = 0;  // Σ stepEvidence over the inlier rays
     bool ok = false;
 };
 
 // Edge points along rays around `start` within ±window of its outline, then a robust fit;
 // repeated for each window. `tol` is the inlier distance for the score.
+// The contrast across the outline on one ray: the mean of the gray values in a band just outside
+// against one just inside (each `band` wide, 1 px clear of the outline), as evidence in [0, 1):
+// step / (step + 0.02 + 4·noise), so that a step at the noise level counts for little and a
+// clear one for nearly 1 (0.02 in tonemapped luminance is about 5 levels of an 8-bit photo).
+double stepEvidence(const Gray& g, const Vec2& c, const Vec2& u, double rho, double band, double noise) {
+    double in = 0, out = 0;
+    int n = 0;
+    for (int k = 0; k < 4; ++k) {
+        const double off = 1.0 + band * (k + 0.5) / 4;
+        const Vec2 a = c + (rho + off) * u, b = c + (rho - off) * u;
+        if (!g.inside(a.x, a.y, 1.0) || !g.inside(b.x, b.y, 1.0)) continue;
+        out += g.sample(a.x, a.y);
+        in += g.sample(b.x, b.y);
+        ++n;
+    }
+    if (n == 0) return 0;
+    const double stepV = std::abs(out - in) / n;
+    return stepV / (stepV + 0.02 + 4 * noise);
+}
+
+// Robust noise of a gray image: the MAD of horizontal neighbour differences, over √2.
+double noiseLevel(const Gray& g, int stride = 2) {
+    std::vector<double> d;
+    d.reserve(size_t(g.w) * size_t(g.h) / size_t(stride * stride));
+    for (int y = 0; y < g.h; y += stride)
+        for (int x = 0; x + 1 < g.w; x += stride) d.push_back(std::abs(g.at(x + 1, y) - g.at(x, y)));
+    return 1.4826 * median(d) / std::sqrt(2.0);
+}
+
 Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>& windows, double sigma, double step,
-           double tol, double minScale, bool ellipse, bool outermost = false) {
+           double tol, double minScale, bool ellipse, bool outermost = false, const PinholeCamera* cam = nullptr,
+           double noise = 0) {
     Fit fit;
     fit.rays = rays;
     BallOutline cur = start;
@@ -392,7 +496,8 @@ Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>
         }
         if (pts.size() < 6) return fit;
         std::vector<double> res;
-        std::optional<BallOutline> o = ellipse && pass + 1 == windows.size() ? robustEllipse(pts, cur, minScale, &res)
+        std::optional<BallOutline> o = cam ? robustCone(pts, cur, *cam, minScale, &res)
+                                       : ellipse && pass + 1 == windows.size() ? robustEllipse(pts, cur, minScale, &res)
                                                                                : robustCircle(pts, cur, minScale, &res);
         if (!o) return fit;
         // Reject fits that ran away from the search window (a fit of clutter).
@@ -419,12 +524,22 @@ Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>
             fit.gapDeg = gap * 180 / kPi;
         }
         fit.edges = std::move(edges);
+        if (pass + 1 == windows.size()) {
+            // Support: the contrast across the outline on the rays whose edge lies on it.
+            fit.support = 0;
+            for (size_t i = 0; i < pts.size(); ++i) {
+                if (!fit.edges[i].inlier) continue;
+                const Vec2 u(std::cos(angles[i]), std::sin(angles[i]));
+                const double rho = glm::length(cur.pointAt(angles[i]) - cur.center);
+                fit.support += stepEvidence(g, cur.center, u, rho, std::max(1.5, 0.03 * rho), noise);
+            }
+        }
     }
     fit.outline = cur;
     fit.ok = fit.valid > 0;
     // Inlier share of the rays that could see an edge, discounted when little of the outline
     // is in the frame.
-    if (fit.ok) fit.score = double(fit.inliers) / fit.valid * (0.5 + 0.5 * double(fit.valid) / rays);
+    if (fit.ok) fit.score = fit.support / fit.valid * (0.5 + 0.5 * double(fit.valid) / rays);
     return fit;
 }
 
@@ -636,14 +751,14 @@ RingSupport ringSupport(const Gray& g, const BallOutline& o, int rays, double si
     return rs;
 }
 
-// The best supported radius at least `minSeparation`·R from R and its
+// The best supported radius at least `minSeparation`·R outside R and its
 // support relative to the support at R.
 std::pair<double, double> concentricRival(const RingSupport& rs, double minSeparation) {
     double bestR = 0;
     int best = 0;
     for (int b = 0; b < int(rs.count.size()); ++b) {
         const double r = rs.radius(b);
-        if (std::abs(r - rs.R) < minSeparation * rs.R) continue;
+        if (r - rs.R < minSeparation * rs.R) continue;  // outside only
         if (rs.count[size_t(b)] > best) {
             best = rs.count[size_t(b)];
             bestR = r;
@@ -665,7 +780,8 @@ std::pair<double, double> concentricRival(const RingSupport& rs, double minSepar
 // there is to judge by).
 struct RimCompression {
     double ratio = 0;
-    double texture = 0;
+    double texture = 0;  // mean |tangential difference|
+    double radial = 0;   // mean |radial difference|
     int samples = 0;
 };
 
@@ -689,6 +805,7 @@ RimCompression rimCompression(const Gray& g, const BallOutline& o, int rays) {
     rc.samples = n;
     if (n > 0) {
         rc.texture = gt / n;
+        rc.radial = gr / n;
         rc.ratio = gt > 0 ? gr / gt : 0;
     }
     return rc;
@@ -725,14 +842,29 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     if (options.initial) {
         cands.push_back(scaled(*options.initial, s));
     } else {
+        // The gray values stretched from their 0.5th to 99.5th percentile, so that a faint ball
+        // on a plain scene gives Canny edges as a contrasty one does.
+        std::vector<float> sorted(coarse.v);
+        std::sort(sorted.begin(), sorted.end());
+        const float lo = sorted[sorted.size() / 200], hi = sorted[sorted.size() - 1 - sorted.size() / 200];
+        const float gain = hi > lo ? 255.0f / (hi - lo) : 255.0f;
         cv::Mat g8(coarse.h, coarse.w, CV_8U);
         for (int y = 0; y < coarse.h; ++y)
-            for (int x = 0; x < coarse.w; ++x) g8.at<uint8_t>(y, x) = uint8_t(std::clamp(coarse.at(x, y) * 255.0f + 0.5f, 0.0f, 255.0f));
+            for (int x = 0; x < coarse.w; ++x) g8.at<uint8_t>(y, x) = uint8_t(std::clamp((coarse.at(x, y) - lo) * gain + 0.5f, 0.0f, 255.0f));
         cv::GaussianBlur(g8, g8, cv::Size(0, 0), 1.5);
-        std::vector<cv::Vec3f> circles;
-        cv::HoughCircles(g8, circles, cv::HOUGH_GRADIENT, 1.0, minDim * 0.05, 60, 20, int(minDim * 0.08), int(maxDim * 0.6));
-        for (size_t i = 0; i < circles.size() && cands.size() < 24; ++i)
-            cands.push_back(BallOutline::circle(Vec2(circles[i][0], circles[i][1]), circles[i][2]));
+        // Two Canny thresholds: the strong edges first, then the faint ones.
+        for (const auto& [high, votes] : {std::pair{60.0, 20.0}, std::pair{25.0, 16.0}}) {
+            std::vector<cv::Vec3f> circles;
+            cv::HoughCircles(g8, circles, cv::HOUGH_GRADIENT, 1.0, minDim * 0.05, high, votes, int(minDim * 0.08), int(maxDim * 0.6));
+            for (size_t i = 0, added = 0; i < circles.size() && added < 14; ++i) {
+                const BallOutline c = BallOutline::circle(Vec2(circles[i][0], circles[i][1]), circles[i][2]);
+                bool dup = false;
+                for (const auto& o : cands) dup = dup || similar(o, c, 0.03);
+                if (dup) continue;
+                cands.push_back(c);
+                ++added;
+            }
+        }
         // Pre-cropped balls fill the frame; Hough often misses circles cut by the frame.
         for (double f : {0.5, 0.46, 0.4, 0.32})
             cands.push_back(BallOutline::circle(Vec2(0.5 * coarse.w, 0.5 * coarse.h), f * minDim));
@@ -741,10 +873,18 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
 
     // ---- refine each candidate on the reduced image
     const double cSigma = 1.0, cStep = 0.5, cTol = 1.5;
+    const double cNoise = noiseLevel(coarse);
+    std::optional<PinholeCamera> coarseCam;
+    if (options.camera) {
+        const double sx = double(coarse.w) / photo.width, sy = double(coarse.h) / photo.height;
+        coarseCam = PinholeCamera{options.camera->focalPx * 0.5 * (sx + sy),
+                                  Vec2(options.camera->principalPoint.x * sx, options.camera->principalPoint.y * sy)};
+    }
     std::vector<Fit> fits;
     for (const auto& c : cands) {
         const double r = c.meanRadius();
-        Fit f = refine(coarse, c, 256, {0.2 * r, 0.08 * r, 0.03 * r + 2, 4.0}, cSigma, cStep, cTol, 0.3, false);
+        Fit f = refine(coarse, c, 256, {0.2 * r, 0.08 * r, 0.03 * r + 2, 4.0}, cSigma, cStep, cTol, 0.3, false, false,
+                       coarseCam ? &*coarseCam : nullptr, cNoise);
         if (!f.ok) continue;
         const BallOutline& o = f.outline;
         // A ball mostly outside the frame or tiny is not what the photographer meant.
@@ -762,14 +902,12 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         if (fits[i].score >= kNearlyAsGood * fits[0].score && fits[i].outline.meanRadius() > fits[pick].outline.meanRadius())
             pick = i;
     const Fit best = fits[pick];
-    // A rival is a circle that fits almost as well and is not inside the chosen one; a
-    // concentric one of another radius (a dome mirror's mount, a ring around the ball) is one
-    // too, inside or not.
-    double runnerUp = 0, concentric = 0;
+    // A rival is a circle that fits almost as well and is not inside the chosen one (circles
+    // inside it are its reflections).
+    double runnerUp = 0;
     for (size_t i = 0; i < fits.size(); ++i) {
         if (i == pick || similar(fits[i].outline, best.outline, 0.03)) continue;
         const double offset = glm::length(fits[i].outline.center - best.outline.center);
-        if (offset < 0.05 * best.outline.meanRadius()) concentric = std::max(concentric, fits[i].score);
         if (offset + fits[i].outline.meanRadius() <= 1.03 * best.outline.meanRadius()) continue;
         runnerUp = std::max(runnerUp, fits[i].score);
     }
@@ -781,8 +919,10 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     const double step = std::clamp(sigma / 4, 0.1, 1.0);
     const double tol = std::max(1.0, 0.004 * R);    // inlier distance for the confidence: 0.4 % of R
     const double w0 = 3.0 / s + 3 * sigma;
+    const PinholeCamera* cam = options.camera ? &*options.camera : nullptr;
+    const double fullNoise = noiseLevel(full, std::max(2, int(std::sqrt(double(photo.pixelCount()) / 250000.0))));
     Fit fine = refine(full, start, rays, {w0, 0.5 * w0 + 2 * sigma, 4 * sigma + 1, 3 * sigma + 1}, sigma, step, tol,
-                      0.05, options.ellipse, true);
+                      0.05, options.ellipse, true, cam, fullNoise);
     options.reporter.step("detect", 1.0);
 
     BallDetection det;
@@ -837,11 +977,27 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             for (int i = 0; i < rays; ++i) if (have[size_t(i)]) got.push_back(pts[size_t(i)]);
             if (got.size() < std::max<size_t>(12, size_t(fine.inliers / 3))) break;
             std::vector<double> res;
-            auto o = options.ellipse ? robustEllipse(got, cur, 0.05, &res) : robustCircle(got, cur, 0.05, &res);
+            auto o = cam ? robustCone(got, cur, *cam, 0.05, &res)
+                         : options.ellipse ? robustEllipse(got, cur, 0.05, &res) : robustCircle(got, cur, 0.05, &res);
             if (!o) break;
             // The rim's errors are inward (the reflection just inside the rim can look like the
             // background for a while, never the other way): lean on the outer points.
-            if (!options.ellipse) {
+            if (cam) {
+                // The cone's half-angle grown by the quantile of the pixel distances, converted
+                // through the outline's growth per radian of β.
+                std::vector<double> d;
+                for (const auto& p : got)
+                    if (const double e = ellipseResidual(*o, p); std::abs(e) <= kRimScan) d.push_back(e);
+                auto cone = coneFromOutline(*o, *cam);
+                if (d.size() >= 6 && cone) {
+                    std::sort(d.begin(), d.end());
+                    const double q = d[std::min(d.size() - 1, size_t(kRimQuantile * double(d.size())))];
+                    const double dB = 1e-4;
+                    const double pxPerRad = (outlineFromCone(BallCone{cone->axis, cone->betaRad + dB}, *cam).meanRadius() -
+                                             outlineFromCone(*cone, *cam).meanRadius()) / dB;
+                    if (pxPerRad > 0) o = outlineFromCone(BallCone{cone->axis, cone->betaRad + q / pxPerRad}, *cam);
+                }
+            } else if (!options.ellipse) {
                 if (auto q = quantileCircle(got, *o, kRimQuantile, kRimScan)) o = q;
             } else {
                 // An ellipse: its axes grown by the same quantile of the distances (the centre
@@ -883,6 +1039,14 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         std::snprintf(buf, sizeof buf, "no edge along %.0f° of the outline", det.largestGapDeg);
         det.doubts.push_back(buf);
     }
+    // The contrast across the outline where its edge was found (stepEvidence: about 0.1 for
+    // steps at the noise level, 0.5 and more for clear ones).
+    det.edgeContrast = fine.valid ? fine.support / fine.valid : 0;
+    if (det.edgeContrast < 0.25) {
+        conf *= std::max(0.0, det.edgeContrast / 0.25);
+        std::snprintf(buf, sizeof buf, "the edge along the outline is faint (contrast score %.2f)", det.edgeContrast);
+        det.doubts.push_back(buf);
+    }
     if (det.frameCoverage < 0.25) {
         conf *= 0.6;
         det.doubts.push_back("most of the outline lies outside the frame");
@@ -892,45 +1056,32 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         std::snprintf(buf, sizeof buf, "another circle fits almost as well (score %.2f vs %.2f)", runnerUp, best.score);
         det.doubts.push_back(buf);
     }
-    // Concentric edges of another radius, nearly as widespread as the chosen one: a dome mirror
-    // inside its mount, a ring around the ball. (A ball's own rim compresses everything behind
-    // it into the last 3.4 % of R, hence the 4 % separation.)
-    const auto [ringR, ringShare] = concentricRival(ringSupport(full, det.outline, 360, sigma, std::max(step, 0.5)), 0.04);
-    // The detector cannot tell which of the two is the mirror's edge (a dome's mount ring lies
-    // outside the mirror, a ball's reflection holds circles inside it), so this alone takes a
-    // certain fit below the 0.5 threshold: crop asks for --circle rather than guess.
-    if (ringShare > 0.6) {
+    // Concentric edges outside the outline, nearly as widespread as on it: a dome mirror inside
+    // its mount, or a ring around the ball. (Circles inside it are normal: a mirror ball shows
+    // the horizon and everything else behind it as rings concentric with its rim.)
+    const auto [ringR, ringShare] = concentricRival(ringSupport(full, det.outline, 360, sigma, std::max(step, 0.5)),
+                                                      std::max(0.06, 6.0 / det.outline.meanRadius()));
+    if (ringShare > 0.6 && ringR > det.outline.meanRadius()) {
         conf *= 0.45;
-        std::snprintf(buf, sizeof buf, "concentric edges at radius %.0f px are %.0f %% as widespread as at %.0f px (a dome or a mount ring?)",
-                      ringR, 100 * ringShare, det.outline.meanRadius());
+        std::snprintf(buf, sizeof buf, "concentric edges at radius %.0f px, outside the outline, are %.0f %% as widespread as at %.0f px "
+                      "(a dome in a mount ring?)", ringR, 100 * ringShare, det.outline.meanRadius());
         det.doubts.push_back(buf);
     }
-    if (concentric > kNearlyAsGood * best.score && best.score > 0) {
-        conf *= 0.6;
-        std::snprintf(buf, sizeof buf, "a concentric circle of another radius fits almost as well (score %.2f vs %.2f)",
-                      concentric, best.score);
-        det.doubts.push_back(buf);
-    }
-    // A ball's rim band shows the scene behind it compressed (rimCompression). Measured on the
-    // 1–4 % band: 2.20–4.97 on the 8 real balls found right (lamp 2.20 and tokyo 2.21 lowest),
-    // 2.56–12.2 on the renders of data/renders and ../shared/data/renders where the circle found
-    // is right (direction_offaxis_fov50's is not: 1.48); 1.04–1.52 where the band shows no
-    // compressed detail: the ladle's bowl (its edge, found right, but 3.7 % inside the measured
-    // box; its scratched band about as isotropic as its middle: 1.38), the wrong circles found
-    // in mouth and postbank (1.52, 1.04). The mouth's true silhouette measures 1.50 too (smooth
-    // tissue behind the rim): the check flags outlines it cannot confirm, right or wrong. The
-    // threshold is the geometric middle of 1.52 and 2.20, a thin margin (docs/crop.md). Not
-    // judged without texture to judge by: a plain synthetic disc has none (0), the smooth
-    // direction render 5e-4.
-    constexpr double kMinRimCompression = 1.8, kMinRimTexture = 1e-4;
+    // A ball's rim band shows the scene behind it compressed (rimCompression): radial contrast
+    // well above tangential. It is judged only where the band holds texture well above the
+    // noise (whose mean |difference| is about 1.13 σ in both directions, and is taken off
+    // both): a plain scene behind the rim confirms nothing either way.
+    constexpr double kMinRimCompression = 1.8;
     const RimCompression rc = rimCompression(full, det.outline, 720);
-    det.rimCompression = rc.ratio;
-    if (rc.samples > 100 && rc.texture > kMinRimTexture && rc.ratio < kMinRimCompression) {
+    const double floor = 1.13 * fullNoise;
+    const double radialX = rc.radial - floor, tangentialX = rc.texture - floor;
+    det.rimCompression = tangentialX > 0 ? std::max(0.0, radialX) / tangentialX : 0;
+    if (rc.samples > 100 && tangentialX > 2 * floor + 1e-4 && det.rimCompression < kMinRimCompression) {
         conf *= 0.45;
         std::snprintf(buf, sizeof buf,
                       "the band just inside the outline is not compressed as a ball's rim is (radial/tangential contrast %.2f, "
-                      "a ball's 2.2 or more): a wrong circle, a bowl or a dome, or a plain scene behind the rim?",
-                      rc.ratio);
+                      "a ball's 2.2 or more): a wrong circle, a bowl or a dome?",
+                      det.rimCompression);
         det.doubts.push_back(buf);
     }
     det.confidence = std::clamp(conf, 0.0, 1.0);

@@ -22,6 +22,11 @@ struct DetectOptions {
     bool ellipse = false;
     /// Skip the coarse search and refine from this outline (the user's rough circle).
     std::optional<BallOutline> initial;
+    /// The camera, when its focal length is known: the outline is then fitted as the image of
+    /// the cone tangent to the ball (three parameters: the ball's direction and angular
+    /// radius), which is exact for a ball anywhere in the frame. Otherwise a circle (or, with
+    /// `ellipse`, a free ellipse).
+    std::optional<PinholeCamera> camera;
     Reporter reporter;
 };
 
@@ -44,6 +49,9 @@ struct BallDetection {
     double runnerUpScore = 0;    ///< score of the best clearly different candidate (0..1)
     double score = 0;            ///< score of the chosen candidate (0..1)
     double rimBlurPx = 0;        ///< blur (Gaussian σ, px) of the rim model that fitted best
+    /// Mean contrast evidence across the outline on the rays that could see it (0..1; a step at
+    /// the noise level scores about 0.1, a clear one 0.5 and more).
+    double edgeContrast = 0;
     /// Radial over tangential contrast in the band 1–4 % of R inside the outline: a ball's rim
     /// compresses what it reflects radially (2.2–5 measured on real balls); a wrong circle, or a
     /// rim that reflects something plain, shows about 1; below 1.8 the confidence drops
