@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
                          det ? corpus::outlineError(det->outline, c.truth).centre : -1.0,
                          det ? corpus::outlineError(det->outline, c.truth).radius : -1.0, s);
         if (verbose || (accepted && e > 1.0)) {
+            std::printf("  truth (%.2f, %.2f) a %.2f b %.2f\n", c.truth.center.x, c.truth.center.y, c.truth.semiMajor, c.truth.semiMinor);
             std::printf("%s%s\n  → %s", accepted && e > 1.0 ? "WRONG " : "", c.describe().c_str(),
                         det ? "" : det.message().c_str());
             if (det)

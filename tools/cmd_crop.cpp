@@ -25,10 +25,11 @@ constexpr double kFullFrameDiagonalMm = 43.2666;
 
 struct CropArgs {
     std::vector<std::string> inputs;
-    std::string output, to = "latlong", size, filter = "bilinear", rotate, circle, ellipse, fit = "circle";
+    std::string output, to = "latlong", size, filter = "bilinear", rotate, circle, ellipse, fit = "auto";
     std::string debugOverlay, principalPoint, times, rotate2;
     double hfovDeg = 0, focalPx = 0, focalMm = 0, sensorMm = 0, distance = 0, ballDiameter = 0;
     double minConfidence = 0.5;
+    int candidate = 0;
     bool orthographic = false, json = false, align = false;
     InputOptions in;
     OutputOptions out;
@@ -163,14 +164,6 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     for (size_t i = 0; i < 2; ++i) {
         photos.push_back(loadInput(a.inputs[i], a.in, cmd));
         const Image& img = photos.back().image;
-        DetectOptions dopt;
-        dopt.ellipse = a.fit == "ellipse";
-        dopt.reporter = makeReporter(cmd);
-        auto det = detectBall(img, dopt);
-        if (!det) throw RuntimeError(det.message() + " (" + a.inputs[i] + ")");
-        if (det->confidence < a.minConfidence)
-            throw RuntimeError("not sure where the ball is (confidence " + num(det->confidence, 2) + ") (" + a.inputs[i] +
-                               "); crop the photos one by one with --circle and --debug-overlay");
         PinholeCamera cam{0, Vec2(0.5 * img.width, 0.5 * img.height)};
         if (a.hfovDeg > 0) cam.focalPx = 0.5 * img.width / std::tan(0.5 * a.hfovDeg * kDeg);
         else if (a.focalPx > 0) cam.focalPx = a.focalPx;
@@ -178,6 +171,15 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
         else if (photos.back().info.focalLength35mm && *photos.back().info.focalLength35mm > 0)
             cam.focalPx = *photos.back().info.focalLength35mm / kFullFrameDiagonalMm * std::hypot(double(img.width), double(img.height));
         else throw UsageError("fusion needs the focal length (--hfov, --focal-px, --focal-mm/--sensor-mm or EXIF) (" + a.inputs[i] + ")" + asViews);
+        DetectOptions dopt;
+        dopt.ellipse = a.fit == "ellipse";
+        if (a.fit == "auto" || a.fit == "cone") dopt.camera = cam;
+        dopt.reporter = makeReporter(cmd);
+        auto det = detectBall(img, dopt);
+        if (!det) throw RuntimeError(det.message() + " (" + a.inputs[i] + ")");
+        if (det->confidence < a.minConfidence)
+            throw RuntimeError("not sure where the ball is (confidence " + num(det->confidence, 2) + ") (" + a.inputs[i] +
+                               "); crop the photos one by one with --circle and --debug-overlay");
         auto cone = coneFromOutline(det->outline, cam);
         if (!cone) throw RuntimeError("the outline and focal length give no cone (" + a.inputs[i] + ")");
         balls.push_back(MirrorBallPhoto::perspective(img.width, img.height, cam, *cone));
@@ -265,7 +267,9 @@ int runCrop(const CropArgs& a) {
         throw UsageError("--ball-diameter must be less than twice --distance (the distance is to the ball's centre)");
     if (a.orthographic && focalWays) throw UsageError("--orthographic ignores the camera: drop --hfov/--focal-*/--distance");
     if (!a.circle.empty() && !a.ellipse.empty()) throw UsageError("give --circle or --ellipse, not both");
-    if (a.fit != "circle" && a.fit != "ellipse") throw UsageError("--fit: expected circle or ellipse, got '" + a.fit + "'");
+    if (a.fit != "auto" && a.fit != "cone" && a.fit != "circle" && a.fit != "ellipse")
+        throw UsageError("--fit: expected auto, cone, circle or ellipse, got '" + a.fit + "'");
+    if (a.candidate > 0 && (!a.circle.empty() || !a.ellipse.empty())) throw UsageError("--candidate picks a detected outline: drop --circle/--ellipse");
     if (a.inputs.size() > 1 && !a.times.empty()) parseList(a.times, "--times", a.inputs.size());
 
     if (!a.rotate2.empty() || twoViewsOfOneBall(a)) return runFusion(a, to, filter, rotation, size);
@@ -273,6 +277,33 @@ int runCrop(const CropArgs& a) {
     LoadedImage loaded = loadPhotos(a, cmd);
     const Image& photo = loaded.image;
     const int W = photo.width, H = photo.height;
+
+    // ---- the camera, where the focal length is known without the ball (--distance needs its radius)
+    PinholeCamera cam;
+    cam.principalPoint = Vec2(0.5 * W, 0.5 * H);
+    if (!a.principalPoint.empty()) {
+        const auto v = parseList(a.principalPoint, "--principal-point", 2);
+        cam.principalPoint = Vec2(v[0], v[1]);
+    }
+    std::string focalSource;
+    if (a.hfovDeg > 0) {
+        if (a.hfovDeg >= 179) throw UsageError("--hfov must be below 179 degrees");
+        cam.focalPx = 0.5 * W / std::tan(0.5 * a.hfovDeg * kDeg);
+        focalSource = "--hfov";
+    } else if (a.focalPx > 0) {
+        cam.focalPx = a.focalPx;
+        focalSource = "--focal-px";
+    } else if (a.focalMm > 0) {
+        cam.focalPx = a.focalMm / a.sensorMm * W;
+        focalSource = "--focal-mm/--sensor-mm";
+    } else if (!a.orthographic && a.distance <= 0 && loaded.info.focalLength35mm && *loaded.info.focalLength35mm > 0) {
+        cam.focalPx = *loaded.info.focalLength35mm / kFullFrameDiagonalMm * std::hypot(double(W), double(H));
+        focalSource = "EXIF FocalLengthIn35mmFilm";
+    }
+    if (a.fit == "cone" && !(cam.focalPx > 0))
+        throw UsageError("--fit cone needs the focal length (--hfov, --focal-px, --focal-mm with --sensor-mm, or EXIF)");
+    // The cone (the exact silhouette) wherever the focal length is known, unless asked otherwise.
+    const bool fitCone = cam.focalPx > 0 && !a.orthographic && (a.fit == "auto" || a.fit == "cone");
 
     // ---- the ball's outline
     BallDetection det;
@@ -299,11 +330,25 @@ int runCrop(const CropArgs& a) {
     } else {
         DetectOptions dopt;
         dopt.ellipse = a.fit == "ellipse";
+        if (fitCone) dopt.camera = cam;
         dopt.reporter = makeReporter(cmd);
         auto r = detectBall(photo, dopt);
         if (!r) throw RuntimeError(r.message() + " (" + a.inputs[0] + ")");
         det = std::move(*r);
         detected = true;
+        if (a.candidate > 0) {
+            // The user's pick among the candidates: refined from it, and taken whatever its confidence.
+            if (size_t(a.candidate) > det.candidates.size())
+                throw UsageError("--candidate " + std::to_string(a.candidate) + ": the detection named " +
+                                 std::to_string(det.candidates.size()) + " candidate(s) (" + a.inputs[0] + ")");
+            dopt.initial = det.candidates[size_t(a.candidate - 1)].first;
+            auto picked = detectBall(photo, dopt);
+            if (!picked) throw RuntimeError(picked.message() + " (" + a.inputs[0] + ", --candidate " + std::to_string(a.candidate) + ")");
+            auto named = det.candidates;
+            det = std::move(*picked);
+            det.candidates = std::move(named);
+            note(cmd, "took candidate " + std::to_string(a.candidate) + " (confidence " + num(det.confidence, 2) + ")");
+        }
     }
     const auto tDetect = std::chrono::steady_clock::now();
     if (!a.debugOverlay.empty()) {
@@ -313,42 +358,29 @@ int runCrop(const CropArgs& a) {
         note(cmd, "debug overlay → " + a.debugOverlay);
     }
     const BallOutline& o = det.outline;
-    if (detected && det.confidence < a.minConfidence) {
+    if (detected && a.candidate == 0 && det.confidence < a.minConfidence) {
         std::string why;
         for (const auto& d : det.doubts) why += (why.empty() ? "" : "; ") + d;
         char buf[256];
-        std::snprintf(buf, sizeof buf, "not sure where the ball is (confidence %.2f < %.2f; best guess centre %.1f,%.1f radius %.1f)",
-                      det.confidence, a.minConfidence, o.center.x, o.center.y, o.meanRadius());
-        throw RuntimeError(std::string(buf) + (why.empty() ? "" : ": " + why) + " (" + a.inputs[0] +
-                           "); give --circle cx,cy,r, or look at --debug-overlay");
+        std::snprintf(buf, sizeof buf, "not sure where the ball is (confidence %.2f < %.2f)", det.confidence, a.minConfidence);
+        std::string named;
+        for (size_t k = 0; k < det.candidates.size() && k < 3; ++k) {
+            const BallOutline& c = det.candidates[k].first;
+            char line[160];
+            std::snprintf(line, sizeof line, "%s%zu: centre %.1f,%.1f radius %.1f (score %.2f)", k ? "; " : "", k + 1, c.center.x, c.center.y,
+                          c.meanRadius(), det.candidates[k].second);
+            named += line;
+        }
+        throw RuntimeError(std::string(buf) + (why.empty() ? "" : ": " + why) + " (" + a.inputs[0] + "). Candidates: " + named +
+                           ". Take one with --candidate N (--debug-overlay draws them numbered), or give --circle cx,cy,r");
     }
 
-    // ---- the camera
-    PinholeCamera cam;
-    cam.principalPoint = Vec2(0.5 * W, 0.5 * H);
-    if (!a.principalPoint.empty()) {
-        const auto v = parseList(a.principalPoint, "--principal-point", 2);
-        cam.principalPoint = Vec2(v[0], v[1]);
-    }
-    std::string focalSource;
-    if (a.hfovDeg > 0) {
-        if (a.hfovDeg >= 179) throw UsageError("--hfov must be below 179 degrees");
-        cam.focalPx = 0.5 * W / std::tan(0.5 * a.hfovDeg * kDeg);
-        focalSource = "--hfov";
-    } else if (a.focalPx > 0) {
-        cam.focalPx = a.focalPx;
-        focalSource = "--focal-px";
-    } else if (a.focalMm > 0) {
-        cam.focalPx = a.focalMm / a.sensorMm * W;
-        focalSource = "--focal-mm/--sensor-mm";
-    } else if (a.distance > 0) {
+    // ---- the camera from the ball's size
+    if (a.distance > 0) {
         // sin β = (B/2)/D, and on the axis tan β = R/f.
         const double beta = std::asin(0.5 * a.ballDiameter / a.distance);
         cam.focalPx = o.meanRadius() / std::tan(beta);
         focalSource = "--distance/--ball-diameter";
-    } else if (!a.orthographic && loaded.info.focalLength35mm && *loaded.info.focalLength35mm > 0) {
-        cam.focalPx = *loaded.info.focalLength35mm / kFullFrameDiagonalMm * std::hypot(double(W), double(H));
-        focalSource = "EXIF FocalLengthIn35mmFilm";
     }
     std::optional<MirrorBallPhoto> ball;
     if (cam.focalPx > 0 && !a.orthographic) {
@@ -396,7 +428,7 @@ int runCrop(const CropArgs& a) {
         j << ", \"semi_axes\": [" << num(o.semiMajor) << ", " << num(o.semiMinor) << "], \"axis_angle_deg\": "
           << num(o.angleRad / kDeg, 3);
         j << ", \"confidence\": " << num(det.confidence, 3)
-          << ", \"outline_source\": " << jsonString(detected ? (a.fit == "ellipse" ? "detected ellipse" : "detected circle")
+          << ", \"outline_source\": " << jsonString(detected ? (fitCone ? "detected cone" : a.fit == "ellipse" ? "detected ellipse" : "detected circle")
                                                              : (a.circle.empty() ? "--ellipse" : "--circle"));
         if (detected) {
             j << ", \"detection\": {\"inlier_fraction\": " << num(det.inlierFraction, 3) << ", \"frame_coverage\": "
@@ -449,7 +481,13 @@ std::function<int()> setupCrop(CLI::App& app) {
     app.add_option("--rotate", a->rotate, "Rotate the environment by yaw,pitch,roll degrees (to level it)");
     app.add_option("--circle", a->circle, "The ball's outline cx,cy,r in pixels (origin top-left, pixel centres at +0.5): no detection");
     app.add_option("--ellipse", a->ellipse, "The ball's outline cx,cy,a,b,angle (semi-axes px, major-axis angle in degrees, clockwise from +x)");
-    app.add_option("--fit", a->fit, "Detected outline: circle, or ellipse (off-axis ball through a wide lens)")->capture_default_str();
+    app.add_option("--fit", a->fit,
+                   "Detected outline: auto (cone where the focal length is known, else circle), cone (the exact perspective "
+                   "silhouette of the ball: its direction and angular radius), circle, or ellipse (free)")
+        ->capture_default_str();
+    app.add_option("--candidate", a->candidate,
+                   "Take candidate N of the detection (1 = its choice; a refusal names the best 3, --debug-overlay draws them)")
+        ->check(CLI::PositiveNumber);
     app.add_option("--min-confidence", a->minConfidence, "Refuse a detected ball below this confidence (0-1)")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();

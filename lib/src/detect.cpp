@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 #include "sphmap/parallel.h"
@@ -925,14 +927,19 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
                       0.05, options.ellipse, true, cam, fullNoise);
     options.reporter.step("detect", 1.0);
 
+    if (std::getenv("SPHMAP_DETECT_DEBUG")) {
+        std::fprintf(stderr, "DBG start (%.2f, %.2f) r %.2f / fine (%.2f, %.2f) a %.2f b %.2f, inliers %d of %d valid\n", start.center.x,
+                     start.center.y, start.meanRadius(), fine.outline.center.x, fine.outline.center.y, fine.outline.semiMajor,
+                     fine.outline.semiMinor, fine.inliers, fine.valid);
+    }
     BallDetection det;
     if (!fine.ok) {
         det.outline = start;
         det.confidence = 0;
         det.doubts.push_back("the full-resolution refinement found no edge around the coarse circle");
+        for (const auto& f : fits) det.candidates.emplace_back(scaled(f.outline, 1.0 / s), f.score);
         return det;
     }
-    for (const auto& f : fits) det.candidates.emplace_back(scaled(f.outline, 1.0 / s), f.score);
     det.outline = fine.outline;
     // ---- the rim model (sub-pixel): σ chosen on 180 rays, then the edge on every ray and a robust
     // fit, twice. Kept only when enough rays give an edge and the new outline stays within the
@@ -1017,6 +1024,9 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             used = true;
         }
         if (used) det.outline = cur;
+        if (std::getenv("SPHMAP_DETECT_DEBUG"))
+            std::fprintf(stderr, "DBG rim model used %d sigma %.2f → (%.2f, %.2f) a %.2f b %.2f\n", int(used), bestSigma, cur.center.x,
+                         cur.center.y, cur.semiMajor, cur.semiMinor);
         det.rimBlurPx = bestSigma;
     }
     det.edges = std::move(fine.edges);
@@ -1085,6 +1095,15 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         det.doubts.push_back(buf);
     }
     det.confidence = std::clamp(conf, 0.0, 1.0);
+    // The candidates, the chosen one first (as refined), then the others by score, one of each
+    // kind (near-duplicates dropped).
+    det.candidates.emplace_back(det.outline, best.score);
+    for (const auto& f : fits) {
+        const BallOutline o = scaled(f.outline, 1.0 / s);
+        bool dup = false;
+        for (const auto& [c, sc] : det.candidates) dup = dup || similar(c, o, 0.03);
+        if (!dup) det.candidates.emplace_back(o, f.score);
+    }
     return det;
 }
 
@@ -1133,6 +1152,23 @@ Image detectionOverlay(const Image& photo, const BallDetection& det) {
     }
     for (const auto& e : det.edges) dot(e.pos.x, e.pos.y, thick, e.inlier ? 1.0f : 1.0f, e.inlier ? 1.0f : 0.0f, 0.0f);
     dot(o.center.x, o.center.y, 2 * thick, 0, 1, 0);
+    // The next candidates (2, 3, ...: what --candidate N takes) in cyan, numbered at their top.
+    cv::Mat m(out.height, out.width, CV_32FC3, out.pixels.data());
+    const double fontScale = std::max(0.5, std::max(photo.width, photo.height) / 1500.0);
+    for (size_t k = 0; k < det.candidates.size() && k < 5; ++k) {
+        const BallOutline& c = det.candidates[k].first;
+        const cv::Scalar colour = k == 0 ? cv::Scalar(0, 1, 0) : cv::Scalar(0, 1, 1);
+        if (k > 0) {
+            const int n = std::max(64, int(8 * kPi * c.semiMajor));
+            for (int i = 0; i < n; i += 2) {
+                const Vec2 p = c.pointAt(2 * kPi * i / n);
+                dot(p.x, p.y, thick / 2, 0, 1, 1);
+            }
+        }
+        const Vec2 top = c.pointAt(-0.5 * kPi);
+        const cv::Point at(int(std::clamp(top.x, 0.0, double(out.width - 20))), int(std::clamp(top.y - 6 * fontScale, 20 * fontScale, double(out.height - 4))));
+        cv::putText(m, std::to_string(k + 1), at, cv::FONT_HERSHEY_SIMPLEX, fontScale, colour, std::max(1, int(2 * fontScale)), cv::LINE_AA);
+    }
     return out;
 }
 

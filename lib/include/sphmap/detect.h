@@ -58,7 +58,8 @@ struct BallDetection {
     /// (docs/crop.md).
     double rimCompression = 0;
     std::vector<EdgePoint> edges;
-    /// The refined coarse candidates (full-resolution pixels) and their scores, best first.
+    /// The candidates (full-resolution pixels) and their scores: the chosen outline first, then
+    /// the other coarse candidates by score (what `sphmap crop --candidate N` takes).
     std::vector<std::pair<BallOutline, double>> candidates;
     /// Plain-language reasons for a lowered confidence ("the edge was found on 31 % of rays").
     std::vector<std::string> doubts;
@@ -76,7 +77,8 @@ std::optional<BallOutline> fitCircle(const std::vector<Vec2>& points, std::vecto
 std::optional<BallOutline> fitEllipse(const std::vector<Vec2>& points, std::vector<double>* residuals = nullptr);
 
 /// Draws the outline (green), inlier edge points (yellow) and outliers (red) onto a copy of the
-/// photo, scaled so that the photo's 99th-percentile luminance is white.
+/// photo, scaled so that the photo's 99th-percentile luminance is white, and the first five
+/// candidates numbered (1 the chosen one; the others in cyan).
 Image detectionOverlay(const Image& photo, const BallDetection& detection);
 
 } // namespace sphmap
