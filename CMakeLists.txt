@@ -39,7 +39,7 @@ find_package(Threads REQUIRED)
 
 # ---- libsphmap_io.so: the one file that uses OpenImageIO, a module opened with dlopen on the
 # first image read or write (lib/src/io/io_module.h). Linking OIIO into the programs cost every
-# run ~0.3 s of CPU in the dynamic loader (docs/reliability.md, "Start-up"). It links nothing of
+# run ~0.3 s of CPU in the dynamic loader (docs/design.md, "Architecture"). It links nothing of
 # libsphmap: whatever state the I/O needs (the temporary-file registry that SIGINT cleans up,
 # OCIO's colour conversion) stays in the program, once.
 set(SPHMAP_IO_MODULE_SOURCE ${CMAKE_SOURCE_DIR}/lib/src/io/oiio_module.cpp)

@@ -1,4 +1,4 @@
-// The sphere map (DESIGN §2), shared by the lecture and the corrected shaders. Its C++ twin is
+// The sphere map (docs/design.md, "Layouts"), shared by the lecture and the corrected shaders. Its C++ twin is
 // sphmap::makeProjection(Layout::Sphere, n, n); a test holds the two equal.
 //
 // View axis +z: for a unit direction r, m = 2·sqrt(rx² + ry² + (rz + 1)²), s = rx/m + 0.5,

@@ -1,7 +1,7 @@
 #pragma once
 // The table between libsphmap and libsphmap_io.so, the module that holds every use of
-// OpenImageIO. Loading OIIO costs ~0.3 s of CPU in the dynamic loader (its 260-library closure,
-// docs/reliability.md "Start-up"), so the programs do not link it: io.cpp opens the module with
+// OpenImageIO. Loading OIIO costs ~0.3 s of CPU in the dynamic loader (its 260-library closure;
+// docs/design.md, "Architecture"), so the programs do not link it: io.cpp opens the module with
 // dlopen on the first read or write (io_loader.cpp) and calls it through this table.
 //
 // The module knows nothing of the rest of the library: no colour conversion, no temporary-file
