@@ -72,7 +72,7 @@ void drawPlot(const std::vector<Row>& rows, const std::vector<std::string>& meth
         cv::putText(img, "1e" + std::to_string(d), px(tMin, std::pow(10.0, d)) + cv::Point(-50, 5), cv::FONT_HERSHEY_SIMPLEX,
                     0.45, black, 1);
     }
-    // The targets: 0.5 % (auto) and 0.2 % (exact).
+    // The targets: 0.5 % (auto) and 0.2 % (exact).
     cv::line(img, px(tMin, 0.005), px(tMax, 0.005), cv::Scalar(0.5, 0.5, 1.0), 1);
     cv::line(img, px(tMin, 0.002), px(tMax, 0.002), cv::Scalar(0.5, 0.5, 1.0), 1);
     cv::putText(img, "time per map (s), 2 cores", cv::Point(W / 2 - 120, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1);

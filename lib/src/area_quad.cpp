@@ -10,12 +10,10 @@ namespace sphmap::area {
 namespace {
 
 // The box over the source's texels as constant squares is first-order accurate where it cuts
-// texels: on the analytic test (latlong 2048×1024 → sphere map 1024², texels of 1.6 source
-// texels at the centre) quads from 1 source texel up gave 7.2e-3 relative RMSE (0.031 in the
-// outermost rings, slices 1/20 of a source pixel wide) against 6.7e-4 with the sub-samples'
-// bicubic reads. From 3 source texels of area and 1 of width across, 7.5e-4 (2.5: 8.1e-4, 4:
-// 7.3e-4, 6: 7.3e-4); below that the sub-samples stay. Not 4: a 2:1 reduction's footprints are
-// 4 texels exactly, and rounding would pick either path.
+// texels, so small or thin footprints keep the interpolated (bicubic) sub-samples, which are more
+// accurate there; from 3 source texels of area and 1 across the quad is as good and exact for a
+// lone texel. Not 4: a 2:1 reduction's footprints are 4 texels exactly, and rounding would pick
+// either path.
 constexpr double kMinQuadArea = 3.0;
 constexpr double kMinQuadWidth = 1.0;
 // The footprint's centre may sit this fraction of √area off its corners' mean (across a long,

@@ -6,7 +6,7 @@
 // x inside a texel): per edge, one term per texel the edge passes through, however many texels
 // the quad covers. Neighbouring footprints share their corners, so the quads tile the source:
 // every source texel's flux goes to the destination texels once, in parts that add up to one
-// (a lone bright texel keeps its flux, issue 6).
+// (a lone bright texel keeps its flux).
 #include <cstdint>
 #include <vector>
 

@@ -6,8 +6,9 @@
 // Accuracy against the exact scalar methods (tests/test_fast_path.cpp checks it): the only
 // approximations are atan (|error| ≤ 3e-13 rad) and sin/cos (≤ 1e-13); positions agree with the
 // exact path to about 1e-12 of the image size (4e-9 texel at 16384 px), far below the 1e-3 texel
-// the issue asks for. The exception is latlongDirsToPixelsFloat (float atan2, for callers that
-// accept a stated position error: Projection::dirsToPixelsWithin).
+// budget of a projection (docs/design.md, "Error budgets"). The exception is
+// latlongDirsToPixelsFloat (float atan2, for callers that accept a stated position error:
+// Projection::dirsToPixelsWithin).
 #include <algorithm>
 #include <cstdint>
 

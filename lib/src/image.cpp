@@ -54,8 +54,8 @@ size_t fixBadPixels(Image& image, BadPixelPolicy policy) {
     // Fill: mean of the finite values of the same channel in the smallest window (3×3, 5×5,
     // 9×9, 17×17) that has any; reads the original values only. Values with no finite neighbour
     // that close (a large hole, a map of NaN) take the finite mean of the smallest enclosing
-    // block of a 2×2 pyramid (push-pull), so the cost stays O(pixels) however large the hole:
-    // searching ever larger windows was quadratic in the hole size.
+    // block of a 2×2 pyramid (push-pull), so the cost stays O(pixels) however large the hole
+    // (ever larger windows would be quadratic in the hole size).
     const Image original = image;
     constexpr int kMaxWindowRadius = 8;
     std::vector<size_t> unresolved;

@@ -14,10 +14,9 @@ namespace sphmap {
 
 namespace {
 
-// One arena per thread count, made on first use and kept: a new arena per call made its worker
-// join late under load (perf on a loaded 2-core machine: the second thread got 3-4 % of the
-// tiles of a 60 ms resample; with a kept arena 50 %). Never destroyed (no exit-order questions
-// with TBB's own teardown); reachable from a static, so not a leak to LSan.
+// One arena per thread count, made on first use and kept: with a new arena per call the worker
+// joins late under load and gets few of a short call's tiles. Never destroyed (no exit-order
+// questions with TBB's own teardown); reachable from a static, so not a leak to LSan.
 tbb::task_arena& arenaFor(int threads) {
     static std::mutex mutex;
     static auto* arenas = new std::map<int, std::unique_ptr<tbb::task_arena>>;

@@ -219,12 +219,10 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             SpanBuffers& next = buf[(y + 1 - ty0) & 1];
             mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, y + 1.5, count, next);
             if constexpr ((NC == 3 || NC == 4) && F != Filter::Bicubic) {
-                // Prefetch the next row's 2×2 neighbourhoods (the first and last float read in
-                // each of the two source rows: 7 or 8 floats may straddle a cache line) while
-                // this row is read: the
-                // reads' cache misses were most of the gather's time (bilinear, 4096×2048 →
-                // 2048², one thread: 54.7 → 46.9 ms CPU). Interior positions only (≥ 0.5: the
-                // truncations are floors, the addresses inside the image).
+                // Prefetch the next row's 2×2 neighbourhoods while this row is read: cache misses
+                // on those reads dominate the gather. The first and last float read in each of the
+                // two source rows (7 or 8 floats may straddle a cache line); interior positions
+                // only (≥ 0.5: the truncations are floors, the addresses inside the image).
                 const float* const base = src.pixels.data();
                 for (int i = 0; i < count; ++i) {
                     if (next.flags[i] != 2) continue;
@@ -416,9 +414,8 @@ struct AreaContext {
 
 // The source texel's longer angular side (Projection::texelLongerSide), taken from the texel one
 // step inwards where (x, y) is on its chart's last column or row: there the texel's far corners
-// lie on the next chart (a cube strip's next face) and the extent came out as the angle between
-// faces (3.1 rad at a face's corner texel, which left a lone texel there with one sub-sample and
-// 605 % of its flux in a latlong 128×64).
+// lie on the next chart (a cube strip's next face), and the extent would be the angle between
+// the faces rather than the texel's size.
 inline glm::ivec2 inwardTexel(const Projection& p, int x, int y) {
     const Chart c = p.chartAt(Vec2(x + 0.5, y + 0.5));
     if (x + 1 >= c.x1 && x - 1 >= c.x0) --x;
@@ -462,10 +459,8 @@ inline bool pixelExtents(const Projection& srcProj, const double px[4], const do
 // Raises the counts to at least the footprint's extent in source pixels along each axis (its
 // corners mapped into the source): every source texel under the footprint then gets about one
 // sub-sample per pixel, so that its bilinear or bicubic weights sum to about one. The angular
-// rule alone, which measures the source by its texel's longer side, gave far fewer where a
-// latlong's texels near a pole are 1/sin(colatitude) times narrower in longitude, and a lone
-// texel there kept anything from 0 to 4× its flux (issue 6). Capping this at two sub-samples per
-// axis (tried) loses lone texels in the three rows next to a pole entirely.
+// rule alone measures the source by its texel's longer side and undercounts where a latlong's
+// texels near a pole are 1/sin(colatitude) times narrower in longitude than they are tall.
 inline void raiseToPixelCounts(double ex, double ey, int maxSub, int& nx, int& ny) {
     nx = std::max(nx, std::clamp(int(std::ceil(ex - 1e-6)), 1, maxSub));
     ny = std::max(ny, std::clamp(int(std::ceil(ey - 1e-6)), 1, maxSub));
@@ -527,10 +522,9 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
             else raiseAcrossCharts(e, a.srcProj, sx, sy, a.maxSub, nx, ny);
         } else {
             // Cut by the map's edge (a disc's rim): twice the farthest corner on the map from the
-            // centre, in source pixels of the centre's chart, stands for the extent. The angular
-            // rule alone measures a sphere map source by its rim texels' longer side, which is
-            // radial and long, and took one sub-sample for a footprint 4 source texels across: a
-            // lone rim texel lost all its flux (sphere 192² → 48²).
+            // centre, in source pixels of the centre's chart, stands for the extent (the angular
+            // rule measures a sphere map source by its rim texels' long radial side and would
+            // undersample the footprint).
             const Chart cc = a.srcProj.chartAt(*p);
             double far = 0;
             for (int k = 0; k < 4; ++k)
@@ -555,20 +549,16 @@ constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to th
 // sideTolerance of its chord's midpoint: 0.1 source pixels, or 2 % of the chord where that is
 // more. A quad's four sides must be, and a traced side (polyTexel) is halved until its pieces
 // are; the test depends on the side alone, so the texels on either side of it agree on its shape
-// (a straight side's bow moves flux between them, never loses it). Measured at latlong
-// 4096×2048 → sphere 512²: 0.05 px / 0.5 % traced 20 124 of 206 000 texels and took 23 % longer
-// than without tracing; 0.1 px / 2 % traces 1 088, takes about as long, and moves the analytic
-// test from 7.21e-4 to 7.30e-4 and the pole rows' worst from 14.1 to 14.2 %.
+// (a straight side's bow moves flux between them, never loses it). A tighter tolerance traces
+// many more texels, at a real cost in time, for no gain in accuracy.
 constexpr double kPolyTolPx = 0.1, kPolyTolRel = 0.02;
 inline double sideTolerance2(double chord2) { return std::max(kPolyTolPx * kPolyTolPx, kPolyTolRel * kPolyTolRel * chord2); }
 constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
 // The area filter's batch path maps every point (corners, centres, sides' midpoints, sub-samples)
-// with the exact dirsToPixels, not the point filters' dirsToPixelsWithin: with the latlong's float
-// kernel (≤ 2.6e-4 px at 4096 wide) a texel near one of the method choices (quad or sub-samples,
-// the counts) could fall the other way than on the exact path, and a random latlong 2048×1024 →
-// sphere map 1024² (rotated) had 2 078 values off the exact path by more than 1e-5, the worst by
-// 0.073; with the exact kernel none, worst 1.8e-7, at the same time (986 against 995 ms at 4096 →
-// 2048, within the noise: FastPath.AreaAgreesWithTheExactPathAtFullSize).
+// with the exact dirsToPixels, not the point filters' dirsToPixelsWithin: the latlong's float
+// kernel could tip a texel near one of the method choices (quad or sub-samples, the counts) the
+// other way than the exact path, which is the reference; the exact kernels cost no more here
+// (FastPath.AreaAgreesWithTheExactPathAtFullSize).
 
 // The quad of a texel's corners (positions and charts in the grid's order 00, 10, 01, 11) and
 // centre, as quadIntegral takes it (00, 10, 11, 01, a latlong's seam unwrapped near corner 00):
@@ -734,13 +724,9 @@ bool traceSide(const AreaContext& a, const Vec2& A, const Vec2& pA, const Vec2& 
 // Whether a texel whose quad got `verdict`, its centre at source row position cy, is traced: a
 // bent one, and a thin one (under 1 source pixel across) within kPolyPoleRows of a latlong's pole.
 // Elsewhere a thin footprint keeps the interpolated sub-samples (the box over constant texels is
-// first-order across a thin slice: 0.031 relative RMSE in a sphere map's outermost rings). Near
-// the pole the sub-samples are what fails: its rows' solid angles differ 3:1 and the
-// reconstruction reads across it. Measured with bent footprints traced and thin ones not, over
-// the stress test's positions (a lone texel in a latlong 256×128): the worst stayed in the pole
-// rows, 42.9 % into a cube of 96² faces and 52.8 % into one of 48²; with the thin ones within 4
-// rows traced too, 20.9 % and 26.6 %, at ordinary places (8 rows: the same), and the analytic
-// latlong → sphere map test did not move (7.43e-4).
+// first-order across a thin slice, as in a sphere map's outermost rings). Near the pole the
+// sub-samples are what fails: its rows' solid angles differ 3:1 and the reconstruction reads
+// across it. Four rows cover the texels that need it; more change nothing.
 constexpr double kPolyPoleRows = 4;
 inline bool polyCandidate(const AreaContext& a, area::QuadVerdict verdict, double cy) {
     if (verdict == area::QuadVerdict::Bent) return true;

@@ -182,8 +182,8 @@ Result<Features> viewFeatures(const AlignView& view, const AlignOptions& o, int 
         for (size_t i = 0; i < kps.size(); ++i) {
             // OpenCV 4.6's SIFT finds keypoints on the face doubled with INTER_LINEAR (its pixel
             // u shows face position u/2 − 0.25) but reports u/2: 0.25 px too far right and down
-            // (the shift 4.8's enable_precise_upscale removes). Measured on the renders with their
-            // true outlines: RMS residual 0.14–0.28° with the correction, 0.15–0.30° without.
+            // (the shift 4.8's enable_precise_upscale removes); correcting it lowers the residual
+            // on the renders.
             const Vec3 d = faces[size_t(f)].dirAt(kps[i].pt.x - 0.25, kps[i].pt.y - 0.25);
             if (!faces[size_t(f)].owns(d)) continue;
             const auto p = ball.dirToPixel(d);

@@ -1,7 +1,6 @@
 #pragma once
 // The rotation between two photos of one ball, found by matching features between the views
-// unwrapped to the sphere (issue 3). How it works and its figures: docs/crop.md, "Two photos of
-// one ball".
+// unwrapped to the sphere. How it works and its figures: docs/crop.md, "Two photos of one ball".
 //
 // Each view is unwrapped (in its own camera frame) to the six faces of a cube, each face widened
 // by a margin so that features near a face's edge are whole; only directions the view samples
