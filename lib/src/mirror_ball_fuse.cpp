@@ -14,14 +14,25 @@ Result<Image> fuseViews(const std::vector<BallView>& views, const Projection& ds
     for (size_t i = 0; i < views.size(); ++i) {
         const BallView& v = views[i];
         if (!v.photo || !v.ball) return Status::error("fuse: view " + std::to_string(i + 1) + " is empty");
-        if (v.photo->channels != 3)
-            return Status::error("fuse: view " + std::to_string(i + 1) + " must be RGB (it has " +
-                                 std::to_string(v.photo->channels) + " channels)");
+        if (v.photo->channels < 1 || v.photo->channels > 4)
+            return Status::error("fuse: view " + std::to_string(i + 1) + " has " + std::to_string(v.photo->channels) +
+                                 " channels (1 to 4 are read)");
+        // Gray, RGB and RGBA alike: the colour of the photo (gray repeated; a photo's alpha is
+        // the renderer's coverage of the frame, not the ball's, and is left out).
+        Image rgb;
+        const Image* src = v.photo;
+        if (v.photo->channels != 3) {
+            rgb = Image(v.photo->width, v.photo->height, 3);
+            const int n = v.photo->channels;
+            for (size_t p = 0; p < rgb.pixelCount(); ++p)
+                for (int c = 0; c < 3; ++c) rgb.pixels[p * 3 + size_t(c)] = v.photo->pixels[p * size_t(n) + size_t(n >= 3 ? c : 0)];
+            src = &rgb;
+        }
         ResampleOptions ro = options;
         // camera direction = cameraFromWorld · world direction
         ro.sourceFromDest = glm::transpose(v.worldFromCamera) * options.sourceFromDest;
         ro.addAlpha = true;
-        auto r = resample(*v.photo, *v.ball, dst, ro);
+        auto r = resample(*src, *v.ball, dst, ro);
         if (!r) return r.status();
         if (r->channels != 4) {  // every texel covered: add the alpha the resampler left out
             Image withAlpha(r->width, r->height, 4, 1.0f);
