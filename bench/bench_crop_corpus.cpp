@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
     opt.keepFiles = !keep.empty();
     std::FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
     if (out) std::fprintf(out, "index,environment,background,stand,hand,hdr,jpeg,hfov,distance,off_axis,radius,in_frame,rim_contrast,"
-                               "confidence,centre_err,radius_err,seconds\n");
+                               "confidence,centre_err,radius_err,seconds,inlier,tight,rim_agree,contrast,gap,rms\n");
     std::map<std::string, Row> byEnv, byCond;
     Row all;
     std::printf("bench_crop_corpus: %d cases, seed %llu, %zu environments, focal length %s\n", count, (unsigned long long)seed,
@@ -133,11 +133,15 @@ int main(int argc, char** argv) {
         byCond[c.hfovDeg < 25 ? "hfov 8-25" : c.hfovDeg < 55 ? "hfov 25-55" : "hfov 55-90"].add(c, accepted, e, s);
         byCond[c.rimContrast >= 0.4 ? "rim contrast >= 40%" : "rim contrast < 40%"].add(c, accepted, e, s);
         if (out)
-            std::fprintf(out, "%d,%s,%s,%d,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.3f\n", i, c.environment.c_str(),
+            std::fprintf(out, "%d,%s,%s,%d,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.3f", i, c.environment.c_str(),
                          c.background.c_str(), c.stand, c.hand, c.hdr, c.jpegQuality, c.hfovDeg, c.distanceRadii, c.offAxisDeg,
                          c.truth.meanRadius(), c.inFrame, c.rimContrast, det ? det->confidence : -1.0,
                          det ? corpus::outlineError(det->outline, c.truth).centre : -1.0,
                          det ? corpus::outlineError(det->outline, c.truth).radius : -1.0, s);
+        if (out && det)
+            std::fprintf(out, ",%.3f,%.3f,%.3f,%.3f,%.1f,%.3f\n", det->inlierFraction, det->tightFraction, det->rimAgreement,
+                         det->edgeContrast, det->largestGapDeg, det->residualRmsPx);
+        else if (out) std::fprintf(out, ",,,,,,\n");
         if (verbose || (accepted && e > 1.0)) {
             std::printf("  truth (%.2f, %.2f) a %.2f b %.2f\n", c.truth.center.x, c.truth.center.y, c.truth.semiMajor, c.truth.semiMinor);
             std::printf("%s%s\n  → %s", accepted && e > 1.0 ? "WRONG " : "", c.describe().c_str(),
@@ -147,6 +151,18 @@ int main(int argc, char** argv) {
                             corpus::outlineError(det->outline, c.truth).centre, corpus::outlineError(det->outline, c.truth).radius,
                             det->doubts.empty() ? "" : "; ", det->doubts.empty() ? "" : det->doubts[0].c_str());
             else std::printf("\n");
+            if (det && verbose) {
+                // Signed distances of the edge points to the truth (outward positive), by bin.
+                int bins[9] = {0};
+                for (const auto& e : det->edges) {
+                    const double nr = c.truth.normalizedRadius(e.pos), len = glm::length(e.pos - c.truth.center);
+                    const double d = len - len / nr;
+                    bins[std::clamp(int(std::floor(d / 0.5)) + 4, 0, 8)]++;
+                }
+                std::printf("    edge points vs truth (0.5 px bins from -2): ");
+                for (int b : bins) std::printf("%d ", b);
+                std::printf("\n");
+            }
             if (det && verbose)
                 for (size_t k = 0; k < det->candidates.size() && k < 6; ++k) {
                     const auto& [o, sc] = det->candidates[k];

@@ -23,6 +23,8 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kNearlyAsGood = 0.85;
 // Radial derivatives (tonemapped luminance per pixel) at or below this are no edge.
 constexpr double kNoEdge = 1e-5;
+// On the full-resolution pass, the outermost edge of at least this share of the strongest on a ray.
+constexpr double kOuterShare = 0.4;
 
 // Tonemapped luminance: sqrt(L / (1 + L)), monotone and bounded so that HDR highlights do not
 // swamp the edge search and 8-bit photos keep roughly their encoded contrast.
@@ -486,7 +488,7 @@ Fit refine(const Gray& g, BallOutline start, int rays, const std::vector<double>
             if (pass > 0) {
                 double bestD = 1e300;
                 for (const auto& p : pr.peaks) {
-                    if (p.strength < (outermost ? 0.4 : 0.3) * pr.peaks[0].strength) continue;
+                    if (p.strength < (outermost ? kOuterShare : 0.3) * pr.peaks[0].strength) continue;
                     const double dd = outermost ? -p.r : std::abs(p.r - rho);
                     if (dd < bestD) { bestD = dd; best = &p; }
                 }
@@ -927,11 +929,6 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
                       0.05, options.ellipse, true, cam, fullNoise);
     options.reporter.step("detect", 1.0);
 
-    if (std::getenv("SPHMAP_DETECT_DEBUG")) {
-        std::fprintf(stderr, "DBG start (%.2f, %.2f) r %.2f / fine (%.2f, %.2f) a %.2f b %.2f, inliers %d of %d valid\n", start.center.x,
-                     start.center.y, start.meanRadius(), fine.outline.center.x, fine.outline.center.y, fine.outline.semiMajor,
-                     fine.outline.semiMinor, fine.inliers, fine.valid);
-    }
     BallDetection det;
     if (!fine.ok) {
         det.outline = start;
@@ -966,6 +963,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             if (total < bestTotal) { bestTotal = total; bestSigma = sg; }
         }
         bool used = false;
+        std::vector<Vec2> rimPoints;
         for (int round = 0; round < 2; ++round) {
             if (round > 0) readProfiles();
             std::vector<Vec2> pts(static_cast<size_t>(rays));
@@ -1022,12 +1020,20 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
             if (glm::length(o->center - fine.outline.center) > tol || std::abs(o->meanRadius() - fine.outline.meanRadius()) > tol) break;
             cur = *o;
             used = true;
+            rimPoints = std::move(got);
         }
         if (used) det.outline = cur;
-        if (std::getenv("SPHMAP_DETECT_DEBUG"))
-            std::fprintf(stderr, "DBG rim model used %d sigma %.2f → (%.2f, %.2f) a %.2f b %.2f\n", int(used), bestSigma, cur.center.x,
-                         cur.center.y, cur.semiMajor, cur.semiMinor);
+        if (used && fine.valid > 0) {
+            int near = 0;
+            for (const auto& p : rimPoints) near += std::abs(ellipseResidual(cur, p)) <= 0.35;
+            det.rimAgreement = double(near) / fine.valid;
+        }
         det.rimBlurPx = bestSigma;
+    }
+    {
+        int near = 0;
+        for (const auto& e : fine.edges) near += std::abs(ellipseResidual(det.outline, e.pos)) <= std::max(0.5, 0.002 * R);
+        det.tightFraction = fine.valid ? double(near) / fine.valid : 0;
     }
     det.edges = std::move(fine.edges);
     det.inlierFraction = fine.valid ? double(fine.inliers) / fine.valid : 0;
@@ -1055,6 +1061,20 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     if (det.edgeContrast < 0.25) {
         conf *= std::max(0.0, det.edgeContrast / 0.25);
         std::snprintf(buf, sizeof buf, "the edge along the outline is faint (contrast score %.2f)", det.edgeContrast);
+        det.doubts.push_back(buf);
+    }
+    // Precision: edge points that scatter around the outline, few of them on it and few rim-model
+    // edges that agree with it, leave an outline that can be a pixel off (a scene reflected just inside the rim pulls the edge in
+    // on some rays, an edge in the background just outside pulls it out). Thresholds from the
+    // generated corpus (bench_crop_corpus, seed 1), where they separate the fits within 1 px
+    // from the others.
+    const double spread = det.residualRmsPx / tol;
+    if (spread > 0.33 && det.tightFraction < 0.45 && det.rimAgreement < 0.35) {
+        conf *= 0.45;
+        std::snprintf(buf, sizeof buf,
+                      "the edge points scatter about the outline (RMS %.2f px, %.0f %% of the rays within %.1f px): it may be a "
+                      "pixel off",
+                      det.residualRmsPx, 100 * det.tightFraction, std::max(0.5, 0.002 * R));
         det.doubts.push_back(buf);
     }
     if (det.frameCoverage < 0.25) {

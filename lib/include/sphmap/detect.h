@@ -52,6 +52,11 @@ struct BallDetection {
     /// Mean contrast evidence across the outline on the rays that could see it (0..1; a step at
     /// the noise level scores about 0.1, a clear one 0.5 and more).
     double edgeContrast = 0;
+    /// Share of the rays whose edge point lies within max(0.5 px, 0.2 % of R) of the outline.
+    double tightFraction = 0;
+    /// Share of the rays whose rim-model edge lies within 0.35 px of the outline (0 when the
+    /// rim model was not used).
+    double rimAgreement = 0;
     /// Radial over tangential contrast in the band 1–4 % of R inside the outline: a ball's rim
     /// compresses what it reflects radially (2.2–5 measured on real balls); a wrong circle, or a
     /// rim that reflects something plain, shows about 1; below 1.8 the confidence drops
