@@ -13,5 +13,5 @@ void main(void)
     vec3 eyeRay = vec3(ndc.x * backgroundTanHalfFov * aspect, ndc.y * backgroundTanHalfFov, -1.0);
     vec3 dir = mapSpace == 1 ? eyeRay : mat3(inverseViewMatrix) * eyeRay;
     vec4 c = environment(sphere_map_uv(dir));
-    color = vec4(pow(max(c.rgb, vec3(0.0)), vec3(1.0 / 2.2)), 1.0);
+    color = vec4(srgb_encode(c.rgb), 1.0);
 }

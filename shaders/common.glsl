@@ -1,5 +1,5 @@
 // Uniforms and helpers both shader sets share: the lights, the material, the environment
-// texture (one glossy level, or two interpolated).
+// texture (one glossy level, or two interpolated), the display encoding.
 
 struct Light {
     vec4 position;   // w = 0: a direction toward the light; w = 1: a point
@@ -44,4 +44,15 @@ vec4 useLight(Light light, vec4 surfacePosition, vec4 transformedNormal, vec3 no
     vec3 c = material.ambient * light.ambient + material.diffuse * light.diffuse * diffuse
            + material.specular * light.specular * specular;
     return vec4(c, material.alpha);
+}
+
+// The display encoding of the viewer's output: the sRGB transfer function (IEC 61966-2-1), the
+// inverse of the curve the loader decodes 8-bit files with, so that a texel shown unchanged
+// comes back as the value it was read as. (The lecture shader set keeps the slides' gamma 2.2,
+// lecture_gamma_encode in lecture.vert / lecture.frag.)
+vec3 srgb_encode(vec3 linear)
+{
+    vec3 c = max(linear, vec3(0.0));
+    vec3 curve = 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055;
+    return mix(12.92 * c, curve, step(vec3(0.0031308), c));
 }

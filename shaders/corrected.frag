@@ -34,7 +34,8 @@ void main(void)
         lit += useLight(allLights[i], vec4(worldPosition, 1.0), vec4(wn, 0.0), wn, allMaterials[0]);
     lit.a = allMaterials[0].alpha;
 
-    // Fix 5: blending happens on linear values; gamma is applied once, at the end.
+    // Fix 5: blending happens on linear values; the display encoding (sRGB) is applied once,
+    // at the end.
     vec3 c;
     if (texture_blend == 0) {
         c = 0.5 * lit.rgb + 0.5 * tex_color.rgb;
@@ -49,5 +50,5 @@ void main(void)
     } else {
         c = tex_color.rgb;
     }
-    color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / 2.2)), lit.a);
+    color = vec4(srgb_encode(c), lit.a);
 }

@@ -2,7 +2,8 @@
 // texture_blend (0 blend, 1 modulate, 2 decal, 3 add), plus 4 = replace, which the slides show
 // as a picture but their code lacks. As on the slides the texture is the file's display-encoded
 // values (an 8-bit image uploaded as it is): the viewer holds linear values, so they are
-// encoded with 1/2.2 here, and every mix happens on encoded values.
+// encoded with the slides' gamma 2.2 here (lecture_gamma_encode, this shader set only), and
+// every mix happens on encoded values.
 in vec2 vN;
 in vec4 pass_Color;
 in vec2 pass_TexCoord;
@@ -11,11 +12,18 @@ out vec4 color;
 
 uniform int texture_blend;
 
+// The slides' display gamma: a pure 2.2 power (the lecture shader set only; the corrected set
+// and the background encode with srgb_encode).
+vec3 lecture_gamma_encode(vec3 linear)
+{
+    return pow(max(linear, vec3(0.0)), vec3(1.0 / 2.2));
+}
+
 void main(void)
 {
     // This function finds the color component for each texture coordinate.
     vec4 tex_linear = environment(vN);
-    vec4 tex_color = vec4(pow(max(tex_linear.rgb, vec3(0.0)), vec3(1.0 / 2.2)), tex_linear.a);
+    vec4 tex_color = vec4(lecture_gamma_encode(tex_linear.rgb), tex_linear.a);
 
     // This mixes the background color with the texture color.
     if (texture_blend == 0) {

@@ -17,6 +17,12 @@ out vec2 pass_TexCoord;
 
 uniform int mapSpace;  // 0: world-space map (the lecture); 1: eye space (GL_SPHERE_MAP)
 
+// The slides' display gamma: a pure 2.2 power, alpha included (the lecture shader set only).
+vec4 lecture_gamma_encode(vec4 linear)
+{
+    return pow(linear, vec4(1.0 / 2.2));
+}
+
 void main(void)
 {
     // Calculate the normal vector and surface position in world coordinates
@@ -44,8 +50,7 @@ void main(void)
     }
 
     // Gamma correction
-    vec4 gamma = vec4(1.0 / 2.2);
-    vec4 finalColor = pow(linearColor, gamma);
+    vec4 finalColor = lecture_gamma_encode(linearColor);
 
     // Pass the color
     pass_Color = vec4(finalColor);

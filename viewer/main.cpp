@@ -158,7 +158,8 @@ void writeScreenshot(const Renderer& renderer, const std::string& path)
     for (size_t i = 0; i < rgba.pixelCount(); ++i)
         for (int c = 0; c < 3; ++c) rgb.pixels[i * 3 + size_t(c)] = rgba.pixels[i * 4 + size_t(c)];
     sphmap::WriteOptions wo;
-    // The shaders already display-encode (gamma 1/2.2): write the values as they are.
+    // The shaders already display-encode (sRGB, the curve 8-bit inputs are decoded with; the
+    // lecture shader set's mesh the slides' gamma 2.2): write the values as they are.
     wo.displayColorSpace = "linear";
     if (sphmap::Status s = sphmap::writeImage(path, rgb, wo); !s)
         throw RuntimeError("cannot write the screenshot " + path + ": " + s.message());

@@ -39,7 +39,7 @@ public:
     /// Draws one frame of `width` × `height` pixels into the offscreen framebuffer.
     sphmap::Status render(const Scene& scene, int width, int height);
     /// The last frame as float RGBA, row 0 at the top: display-encoded colour (the shaders apply
-    /// gamma 1/2.2), alpha as the shader wrote it, the clear colour where nothing was drawn.
+    /// the sRGB curve; the lecture set's mesh gamma 2.2), alpha as the shader wrote it, the clear colour where nothing was drawn.
     sphmap::Image readPixels() const;
     /// Copies the last frame to the window's framebuffer.
     void present(int framebufferWidth, int framebufferHeight) const;

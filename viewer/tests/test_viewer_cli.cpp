@@ -16,6 +16,7 @@
 #include "test_data.h"
 #include "sphmap/io.h"
 #include "sphmap/projection.h"
+#include "sphmap/resample.h"
 
 namespace {
 
@@ -100,6 +101,96 @@ TEST(ViewerCli, LatlongInputAndLectureShaderAndBackground)
     float lo = 1e9f, hi = -1e9f;
     for (float v : img->image.pixels) lo = std::min(lo, v), hi = std::max(hi, v);
     EXPECT_GT(hi - lo, 0.1f);
+}
+
+// 8-bit codes of a PNG as the file holds them (no decoding).
+sphmap::Image readCodes(const std::string& path)
+{
+    sphmap::ReadOptions ro;
+    ro.colorSpace = "linear";
+    auto r = sphmap::readImage(path, ro);
+    EXPECT_TRUE(r) << r.message();
+    if (!r) return {};
+    sphmap::Image img = std::move(r->image);
+    for (float& v : img.pixels) v *= 255.0f;
+    return img;
+}
+
+// Writes 8-bit codes as they are (no display transform) to a PNG.
+void writeCodes(const std::string& path, const sphmap::Image& codes)
+{
+    sphmap::Image img = codes;
+    for (float& v : img.pixels) v /= 255.0f;
+    sphmap::WriteOptions wo;
+    wo.displayColorSpace = "linear";
+    ASSERT_TRUE(sphmap::writeImage(path, img, wo));
+}
+
+TEST(ViewerCli, FlatTextureRoundTripsThroughReplace)
+{
+    // An 8-bit texture is decoded with the sRGB curve on load; the frame must be encoded with
+    // the same curve, so that a texel shown unchanged (replace) comes back as its own code.
+    // With a pure 2.2 power on output, 16 came back as 23 and 64 as 66.
+    for (int code : {4, 16, 64, 128, 200, 250}) {
+        const std::string map = tmp() + "/flat_" + std::to_string(code) + ".png";
+        writeCodes(map, sphmap::Image(32, 32, 3, float(code)));
+        const std::string out = tmp() + "/flat_" + std::to_string(code) + "_shot.png";
+        fs::remove(out);
+        const ViewRun r = runView("'" + map + "' --from sphere --mesh sphere --blend replace --camera ortho --filter linear "
+                                  "--size 64x64 --screenshot '" + out + "' -q");
+        ASSERT_EQ(r.code, 0) << r.output;
+        const sphmap::Image shot = readCodes(out);
+        ASSERT_EQ(shot.width, 64);
+        double worst = 0;
+        for (int y = 16; y < 48; ++y)  // well inside the sphere's disc
+            for (int x = 16; x < 48; ++x)
+                for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(double(shot.at(x, y)[c]) - code));
+        const float* mid = shot.at(32, 32);
+        std::printf("flat texture %3d -> frame %.0f,%.0f,%.0f (worst |diff| %.0f)\n", code, mid[0], mid[1], mid[2], worst);
+        EXPECT_LE(worst, 1.0) << "flat code " << code << " came back as " << mid[0];
+    }
+}
+
+TEST(ViewerCli, MirrorSphereOrthoHasTheMapsBrightness)
+{
+    // An orthographic frame of a mirror sphere with replace is the sphere map itself: its mean
+    // code over the disc must be the map's, within a level (measured 0.03; the pure 2.2 output
+    // power made this one 4.1 levels brighter).
+    // The project's courtyard (a real environment: sky, shade, dark corners) as a sphere map.
+    const int n = 128;
+    auto proj = sphmap::makeProjection(sphmap::Layout::Sphere, n, n);
+    auto courtyard = sphmap::readImage(std::string(SPHMAP_SOURCE_DIR) + "/data/courtyard.exr");
+    ASSERT_TRUE(courtyard) << courtyard.message();
+    auto llProj = sphmap::makeProjection(sphmap::Layout::LatLong, courtyard->image.width, courtyard->image.height);
+    sphmap::ResampleOptions ro;
+    ro.filter = sphmap::Filter::Area;
+    auto linear = sphmap::resample(courtyard->image, **llProj, **proj, ro);
+    ASSERT_TRUE(linear) << linear.message();
+    const std::string map = tmp() + "/mirror_map.png";
+    sphmap::WriteOptions wo;
+    wo.layout = sphmap::Layout::Sphere;
+    wo.exposureStops = -2;  // a darker print: more of it in the low codes, where 2.2 and sRGB differ most
+    ASSERT_TRUE(sphmap::writeImage(map, *linear, wo));  // sRGB-encoded 8-bit codes
+    const std::string out = tmp() + "/mirror_ortho.png";
+    fs::remove(out);
+    const ViewRun r = runView("'" + map + "' --from sphere --mesh sphere --blend replace --camera ortho --filter linear "
+                              "--size " + std::to_string(n) + "x" + std::to_string(n) + " --screenshot '" + out + "' -q");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const sphmap::Image shot = readCodes(out), codes = readCodes(map);
+    ASSERT_EQ(shot.width, n);
+    ASSERT_EQ(codes.width, n);
+    double sumShot = 0, sumMap = 0;
+    size_t count = 0;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            // Inside ρ ≤ 0.9: away from the tessellated silhouette.
+            if (std::hypot((x + 0.5) / n * 2 - 1, (y + 0.5) / n * 2 - 1) > 0.9) continue;
+            for (int c = 0; c < 3; ++c) sumShot += shot.at(x, y)[c], sumMap += codes.at(x, y)[c];
+            count += 3;
+        }
+    const double meanShot = sumShot / double(count), meanMap = sumMap / double(count);
+    std::printf("mirror sphere ortho: frame mean %.2f, map mean %.2f (8-bit levels)\n", meanShot, meanMap);
+    EXPECT_NEAR(meanShot, meanMap, 1.0);
 }
 
 TEST(ViewerCli, NoDisplayIsAClearErrorNotACrash)

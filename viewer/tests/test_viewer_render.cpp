@@ -79,7 +79,7 @@ TEST(GlslTwin, SphereMapUvEqualsTheLibraryProjection)
     EXPECT_GT(count, size_t(6 * size * size / 2));
     EXPECT_GT(nearRim, size_t(1000));
     // Float32 through the pipeline: (s, t) carries ~6e-8 relative error, ×512 texels, then the
-    // gamma encode/decode (pow in float, ~1e-6 relative); measured on llvmpipe: max 2.5e-4
+    // sRGB encode/decode (pow in float, ~1e-6 relative); measured on llvmpipe: max 2.5e-4
     // texel. GPUs with 8-bit bilinear weights add up to 1/512 texel, so the bound is 0.01; a
     // mapping that differs (a flipped t, a half-texel shift, another formula) is off by 0.5
     // texel or more.
@@ -118,7 +118,8 @@ TEST(MirrorSphere, CorrectedShaderReproducesTheMapLectureDoesNot)
                 // flat facets turn the reflection fast (dθ/dρ → ∞ at the rim).
                 if (std::hypot(dx, dy) > 0.98) continue;
                 for (int c = 0; c < 3; ++c) {
-                    const double a = decode(frame.at(x, y)[c]), b = map.at(x, y)[c];
+                    const double v = frame.at(x, y)[c];
+                    const double a = set == ShaderSet::Lecture ? decodeLecture(v) : decode(v), b = map.at(x, y)[c];
                     num += (a - b) * (a - b);
                     den += b * b;
                     maxAbs = std::max(maxAbs, std::abs(a - b));
@@ -246,6 +247,8 @@ TEST(BlendModes, EachModeGivesItsFormula)
     scene.material.ambient = glm::vec3(K);
     scene.material.alpha = float(A);
 
+    // The corrected set encodes with the sRGB curve; the lecture set with the slides' 1/2.2.
+    auto srgb = [](glm::dvec3 v) { return glm::dvec3(encode(v.x), encode(v.y), encode(v.z)); };
     const double g = 1.0 / 2.2;
     auto enc = [g](glm::dvec3 v) { return glm::dvec3(std::pow(v.x, g), std::pow(v.y, g), std::pow(v.z, g)); };
     const char* names[5] = {"blend", "modulate", "decal", "add", "replace"};
@@ -257,13 +260,13 @@ TEST(BlendModes, EachModeGivesItsFormula)
             const Image frame = R.readPixels();
             glm::dvec4 want;
             if (set == ShaderSet::Corrected) {
-                // Linear-light blending, one gamma at the end; decal by the texture's alpha.
+                // Linear-light blending, one sRGB encoding at the end; decal by the texture's alpha.
                 const glm::dvec3 c = mode == 0 ? 0.5 * K + 0.5 * T
                                    : mode == 1 ? K * T
                                    : mode == 2 ? glm::mix(K, T, Ta)
                                    : mode == 3 ? K + T
                                                : T;
-                want = glm::dvec4(enc(c), A);
+                want = glm::dvec4(srgb(c), A);
             } else {
                 // The slides: the lit colour is gamma-encoded per vertex, alpha included; the
                 // texture holds encoded values; decal is (1 − colour.a)·colour + tex.
@@ -372,7 +375,7 @@ TEST(Glossy, BunnyFrameChangesWithTheLevelAndOnlyUsedLevelsLoad)
     diff /= double(s0.covered);
     EXPECT_GT(diff, 0.1 * s0.mean);
     // Roughness 0.25 is halfway between levels 0 and 1: the shader mixes the two textures in
-    // linear light, so the frame is the mean of theirs (float32 and gamma round trip: 1e-4).
+    // linear light, so the frame is the mean of theirs (float32 and sRGB round trip: 1e-4).
     double maxMixErr = 0;
     for (size_t i = 0; i < sharp.pixelCount(); ++i) {
         if (sharp.pixels[i * 4 + 3] < 0.5f) continue;

@@ -1,5 +1,6 @@
 #pragma once
-// Shared by the viewer tests: one GL context per test program, decoding of the shaders' gamma,
+// Shared by the viewer tests: one GL context per test program, decoding of the shaders' display
+// encoding,
 // analytic maps, and a CPU rasteriser that renders the corrected shader's replace mode with the
 // library's projection (the reference the GPU frames are held to).
 #include <gtest/gtest.h>
@@ -57,8 +58,20 @@ inline Gl& gl()
     ASSERT_TRUE(::sphview::test::gl().renderer) << ::sphview::test::gl().error;   \
     ::sphview::Renderer& R = *::sphview::test::gl().renderer
 
-/// The shaders encode with pow(c, 1/2.2); this undoes it.
-inline double decode(double v) { return std::pow(std::max(v, 0.0), 2.2); }
+/// The corrected shaders and the background encode with the sRGB curve; this undoes it.
+inline double decode(double v)
+{
+    v = std::max(v, 0.0);
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+/// The sRGB curve itself (what srgb_encode in shaders/common.glsl computes).
+inline double encode(double v)
+{
+    v = std::max(v, 0.0);
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
+/// The lecture shader set's mesh encodes with the slides' pow(c, 1/2.2); this undoes it.
+inline double decodeLecture(double v) { return std::pow(std::max(v, 0.0), 2.2); }
 
 /// A sphere map of an analytic environment, texel-averaged.
 inline sphmap::Image analyticSphereMap(const sphmap::AnalyticEnvironment& env, int n, double kappa = 0.0)
@@ -185,8 +198,8 @@ inline glm::dvec3 reflection(const Fragment& f, const Scene& scene)
 }
 
 /// The corrected shader in replace mode on the CPU: the library's sphere projection maps the
-/// reflection, GL's bilinear fetch reads the map, gamma 1/2.2 encodes. Returns linear values
-/// (the gamma undone) with alpha 1 where covered, 0 elsewhere.
+/// reflection, GL's bilinear fetch reads the map, the sRGB curve encodes. Returns linear values
+/// (the encoding undone) with alpha 1 where covered, 0 elsewhere.
 inline sphmap::Image cpuReplace(const Mesh& mesh, const Scene& scene, const sphmap::Image& map, int width, int height,
                                 std::vector<Fragment>* fragsOut = nullptr)
 {
