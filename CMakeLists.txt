@@ -34,6 +34,7 @@ set_target_properties(OpenColorIO::OpenColorIO PROPERTIES INTERFACE_INCLUDE_DIRE
 find_package(OpenCV REQUIRED COMPONENTS core imgproc photo features2d)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # the --json outputs (header only)
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -78,7 +79,7 @@ add_dependencies(sphmap sphmap_io)
 file(GLOB SPHMAP_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 add_executable(sphmap_cli ${SPHMAP_TOOL_SOURCES})
 set_target_properties(sphmap_cli PROPERTIES OUTPUT_NAME sphmap RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(sphmap_cli PRIVATE sphmap CLI11::CLI11)
+target_link_libraries(sphmap_cli PRIVATE sphmap CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(sphmap_cli PRIVATE -Wall -Wextra)
 
 if(SPHMAP_BUILD_VIEWER AND EXISTS ${CMAKE_SOURCE_DIR}/viewer/CMakeLists.txt)

@@ -6,7 +6,7 @@ apt-get update -qq
 apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev libopencv-dev \
-  libtbb-dev libcli11-dev libglm-dev libglfw3-dev libtinyobjloader-dev \
+  libtbb-dev libcli11-dev nlohmann-json3-dev libglm-dev libglfw3-dev libtinyobjloader-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 mesa-utils xvfb xauth \
   >/dev/null

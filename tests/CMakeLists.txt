@@ -5,7 +5,7 @@ file(GLOB SPHMAP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${SPHMAP_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sphmap GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
+  target_link_libraries(${name} PRIVATE sphmap GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS})
   target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SPHMAP_BIN="$<TARGET_FILE:sphmap_cli>"

@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "sphmap/io.h"
+#include "sphmap/projection.h"
 #include "test_support.h"
 
 using namespace sphmap;
@@ -16,6 +19,22 @@ namespace {
 const std::string kHdri = "polyhaven_venice.hdr";
 
 std::string env() { return test::projectData("courtyard.exr"); }
+
+/// Runs sphmap and parses its stdout as JSON (stderr, with its notes, is dropped); a parse
+/// failure fails the test and returns null.
+nlohmann::json jsonOf(const std::string& args) {
+    const auto r = test::run("{ " + std::string(SPHMAP_BIN) + " " + args + " 2>/dev/null; }");
+    EXPECT_EQ(r.exitCode, 0) << args << "\n" << r.output;
+    try {
+        return nlohmann::json::parse(r.output);
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "not valid JSON (" << e.what() << ") from: " << args << "\n" << r.output;
+        return nullptr;
+    }
+}
+
+/// A path for the shell, in single quotes (the names here hold no single quote).
+std::string quoted(const std::string& path) { return "'" + path + "'"; }
 
 TEST(CliConvert, EveryLayoutFromRealHdr) {
     const std::string dir = test::scratch("cli_convert");
@@ -50,15 +69,13 @@ TEST(CliConvert, RoundTripThroughSphereIsClose) {
     const std::string sphere = dir + "/s.exr", back = dir + "/back.exr";
     ASSERT_EQ(test::sphmap("convert " + env() + " -o " + sphere + " --to sphere -q").exitCode, 0);
     ASSERT_EQ(test::sphmap("convert " + sphere + " -o " + back + " --to latlong --size 1024 --filter bicubic -q").exitCode, 0);
-    const auto c = test::sphmap("compare " + back + " " + env() + " --json");
-    ASSERT_EQ(c.exitCode, 0) << c.output;
-    // Parse the front-hemisphere relative RMSE: a real photo environment, with texel-scale detail,
+    const nlohmann::json c = jsonOf("compare " + back + " " + env() + " --json");
+    // The front-hemisphere relative RMSE: a real photo environment, with texel-scale detail,
     // through a sphere map of matching resolution and back; measured 0.03–0.04 here; 0.1 bounds it
     // (a mirrored or shifted map gives > 0.5).
-    const auto pos = c.output.find("\"front\": {\"rel_rmse\": ");
-    ASSERT_NE(pos, std::string::npos) << c.output;
-    const double front = std::stod(c.output.substr(pos + 23));
-    EXPECT_LT(front, 0.1) << c.output;
+    ASSERT_TRUE(c.contains("front")) << c;
+    const double front = c["front"]["rel_rmse"].get<double>();
+    EXPECT_LT(front, 0.1) << c;
 }
 
 TEST(CliConvert, RotationMovesTheView) {
@@ -176,15 +193,14 @@ TEST(CliCompare, IdenticalMapsHaveZeroErrorAcrossLayouts) {
     auto r = test::sphmap("compare " + env() + " " + env());
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("whole sphere"), std::string::npos);
-    r = test::sphmap("compare " + env() + " " + env() + " --json");
-    EXPECT_NE(r.output.find("\"rel_rmse\": 0,"), std::string::npos) << r.output;
+    const nlohmann::json same = jsonOf("compare " + env() + " " + env() + " --json");
+    EXPECT_EQ(same["all"]["rel_rmse"], 0.0) << same;
     // A map and its cube conversion compare closely, a map and a rotated copy do not.
     ASSERT_EQ(test::sphmap("convert " + env() + " -o " + dir + "/c.exr --to cube -q").exitCode, 0);
     ASSERT_EQ(test::sphmap("convert " + env() + " -o " + dir + "/r.exr --to latlong --rotate 0,0,180 -q").exitCode, 0);
-    const auto near = test::sphmap("compare " + dir + "/c.exr " + env() + " --json");
-    const auto far = test::sphmap("compare " + dir + "/r.exr " + env() + " --json");
-    const auto rmse = [](const std::string& s) { return std::stod(s.substr(s.find("\"rel_rmse\": ") + 12)); };
-    EXPECT_LT(rmse(near.output), 0.5 * rmse(far.output)) << near.output << far.output;
+    const nlohmann::json near = jsonOf("compare " + dir + "/c.exr " + env() + " --json");
+    const nlohmann::json far = jsonOf("compare " + dir + "/r.exr " + env() + " --json");
+    EXPECT_LT(near["all"]["rel_rmse"].get<double>(), 0.5 * far["all"]["rel_rmse"].get<double>()) << near << far;
 }
 
 TEST(CliInfo, ReportsLayoutRangeAndBadValues) {
@@ -197,6 +213,50 @@ TEST(CliInfo, ReportsLayoutRangeAndBadValues) {
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("\"layout\": \"cube\""), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("\"pixel_type\": \"half\""), std::string::npos) << r.output;
+}
+
+TEST(CliJson, PathsWithQuotesAndBackslashesGiveValidJson) {
+    // Every --json output goes through one JSON library: a path holding a quote, a backslash,
+    // a tab or bytes that are not UTF-8 still gives valid JSON, with the path in it as given
+    // (bad UTF-8 as U+FFFD). The hand-written emitters printed a quote as it was.
+    const std::string dir = test::scratch("cli_json");
+    const std::string a = dir + "/map \"quoted\" back\\slash.exr", b = dir + "/other\tmap\xff.exr";
+    auto proj = makeProjection(Layout::LatLong, 64, 32);
+    Image img(64, 32, 3);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 97) / 97.0f;
+    WriteOptions wo;
+    wo.layout = Layout::LatLong;
+    ASSERT_TRUE(writeImage(a, img, wo));
+    ASSERT_TRUE(writeImage(b, img, wo));
+
+    const nlohmann::json c = jsonOf("compare " + quoted(a) + " " + quoted(b) + " --json");
+    EXPECT_EQ(c["a"], a) << c;
+    EXPECT_EQ(c["b"], "" + dir + "/other\tmap\xef\xbf\xbd.exr") << c;
+    EXPECT_EQ(c["layout_a"], "latlong");
+    for (const char* region : {"all", "front", "rim"})
+        for (const char* key : {"rel_rmse", "flux_a", "flux_b", "flux_error", "max_abs", "p99_abs", "psnr_db", "solid_angle_sr", "samples"})
+            EXPECT_TRUE(c[region].contains(key)) << region << "." << key << " in " << c;
+    EXPECT_EQ(c["all"]["rel_rmse"], 0.0);
+
+    const nlohmann::json one = jsonOf("info " + quoted(a) + " --json");
+    ASSERT_TRUE(one.is_object()) << one;
+    EXPECT_EQ(one["file"], a);
+    EXPECT_EQ(one["width"], 64);
+    EXPECT_EQ(one["layout"], "latlong");
+    EXPECT_TRUE(one["stats"].contains("R")) << one;
+    const nlohmann::json two = jsonOf("info " + quoted(a) + " " + quoted(b) + " --json");
+    ASSERT_TRUE(two.is_array()) << two;
+    ASSERT_EQ(two.size(), 2u);
+    EXPECT_EQ(two[0]["file"], a);
+
+    // crop with a given circle (no detection: cheap), both paths in the object.
+    const std::string out = dir + "/probe \"out\"\\.exr";
+    const nlohmann::json crop = jsonOf("crop " + quoted(a) + " -o " + quoted(out) + " --circle 32,16,14 --to sphere --size 16 --json -q");
+    EXPECT_EQ(crop["input"], a) << crop;
+    EXPECT_EQ(crop["output"]["path"], out) << crop;
+    EXPECT_EQ(crop["outline_source"], "--circle");
+    EXPECT_EQ(crop["radius"], 14.0);
+    EXPECT_TRUE(crop["candidates"].is_array() && crop["candidates"].empty()) << crop;
 }
 
 TEST(CliHelp, EveryCommandHasHelpWithExamples) {

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "sphmap/io.h"
 
 using namespace sphmap;
@@ -61,11 +63,23 @@ TEST(CropCli, RenderToLatlongWithJson) {
     const std::string out = tmp("venice_ll.exr"), overlay = tmp("venice_overlay.png");
     const RunResult r = run("crop " + kRender + " -o " + out + " --hfov 30 --json --quiet --debug-overlay " + overlay);
     ASSERT_EQ(r.code, 0) << r.err;
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"center\":\\s*\\[([-0-9.]+),\\s*([-0-9.]+)\\]"))) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
     // Detection on this render lands within 0.7 px of the truth (test_crop_render).
-    EXPECT_NEAR(std::stod(m[1]), 256.0, 0.7);
-    EXPECT_NEAR(std::stod(m[2]), 256.0, 0.7);
+    EXPECT_NEAR(j["center"][0].get<double>(), 256.0, 0.7);
+    EXPECT_NEAR(j["center"][1].get<double>(), 256.0, 0.7);
+    // The detector's candidates, best first, each with its outline and score; the best is the
+    // ball the fit was refined from.
+    const nlohmann::json& cands = j["candidates"];
+    ASSERT_TRUE(cands.is_array() && !cands.empty()) << r.out;
+    for (size_t i = 0; i < cands.size(); ++i) {
+        for (const char* key : {"center", "radius", "semi_axes", "angle_deg", "score"}) EXPECT_TRUE(cands[i].contains(key)) << key;
+        EXPECT_EQ(cands[i]["center"].size(), 2u);
+        EXPECT_EQ(cands[i]["semi_axes"].size(), 2u);
+        if (i > 0) EXPECT_LE(cands[i]["score"].get<double>(), cands[i - 1]["score"].get<double>()) << r.out;
+    }
+    EXPECT_NEAR(cands[0]["center"][0].get<double>(), 256.0, 3.0) << r.out;
+    EXPECT_NEAR(cands[0]["center"][1].get<double>(), 256.0, 3.0) << r.out;
+    EXPECT_NEAR(cands[0]["radius"].get<double>(), 195.0, 3.0) << r.out;
     EXPECT_NEAR(jsonNumber(r.out, "radius"), 195.0, 0.8);
     EXPECT_GT(jsonNumber(r.out, "confidence"), 0.8);
     // β = asin(1/5) = 11.54°, and the focal length from the 30° field of view.
@@ -124,13 +138,13 @@ TEST(CropCli, TwoViewsFindTheirRotation) {
         std::filesystem::remove(out);
         const RunResult r = run("crop " + views + " -o " + out + " --hfov 30 --json" + extra);
         ASSERT_EQ(r.code, 0) << r.err;
-        std::smatch m;
-        ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"yaw_pitch_roll_deg\":\\s*\\[([-0-9.]+),\\s*([-0-9.]+),\\s*([-0-9.]+)\\]")))
-            << r.out;
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        const nlohmann::json& ypr = j["rotation_2"]["yaw_pitch_roll_deg"];
+        ASSERT_EQ(ypr.size(), 3u) << r.out;
         // The truth is 90,0,0; test_view_align measures 0.09° of error on this pair (bound there 0.6°).
-        EXPECT_NEAR(std::stod(m[1]), 90.0, 1.0);
-        EXPECT_NEAR(std::stod(m[2]), 0.0, 1.0);
-        EXPECT_NEAR(std::stod(m[3]), 0.0, 1.0);
+        EXPECT_NEAR(ypr[0].get<double>(), 90.0, 1.0);
+        EXPECT_NEAR(ypr[1].get<double>(), 0.0, 1.0);
+        EXPECT_NEAR(ypr[2].get<double>(), 0.0, 1.0);
         EXPECT_NE(r.out.find("\"source\": \"found\""), std::string::npos) << r.out;
         EXPECT_GE(jsonNumber(r.out, "inliers"), 40.0) << r.out;  // measured 94 of 97 matches
         EXPECT_LT(jsonNumber(r.out, "rms_deg"), 1.0) << r.out;   // measured 0.19°

@@ -14,10 +14,10 @@ struct CompareArgs {
     InputOptions in;
 };
 
-void printRegionJson(const char* name, const RegionError& r, bool last) {
-    std::printf("  \"%s\": {\"rel_rmse\": %.6g, \"flux_a\": %.9g, \"flux_b\": %.9g, \"flux_error\": %.6g, \"max_abs\": %.6g, "
-                "\"p99_abs\": %.6g, \"psnr_db\": %.4f, \"solid_angle_sr\": %.6f, \"samples\": %zu}%s\n",
-                name, r.relRmse, r.fluxA, r.fluxB, r.fluxError, r.maxAbs, r.p99Abs, r.psnr, r.solidAngle, r.texels, last ? "" : ",");
+Json regionJson(const RegionError& r) {
+    return Json{{"rel_rmse", r.relRmse}, {"flux_a", r.fluxA},     {"flux_b", r.fluxB},
+                {"flux_error", r.fluxError}, {"max_abs", r.maxAbs}, {"p99_abs", r.p99Abs},
+                {"psnr_db", r.psnr},         {"solid_angle_sr", r.solidAngle}, {"samples", r.texels}};
 }
 
 int runCompare(const CompareArgs& a) {
@@ -34,12 +34,13 @@ int runCompare(const CompareArgs& a) {
     co.threads = globals().threads;
     const CompareResult r = compareMaps(la.image, **pa, lb.image, **pb, co);
     if (a.json) {
-        std::printf("{\n  \"a\": \"%s\", \"b\": \"%s\", \"layout_a\": \"%s\", \"layout_b\": \"%s\",\n", a.a.c_str(), a.b.c_str(),
-                    std::string(layoutName(layA)).c_str(), std::string(layoutName(layB)).c_str());
-        printRegionJson("all", r.all, false);
-        printRegionJson("front", r.front, false);
-        printRegionJson("rim", r.rim, true);
-        std::printf("}\n");
+        printJson(Json{{"a", a.a},
+                       {"b", a.b},
+                       {"layout_a", std::string(layoutName(layA))},
+                       {"layout_b", std::string(layoutName(layB))},
+                       {"all", regionJson(r.all)},
+                       {"front", regionJson(r.front)},
+                       {"rim", regionJson(r.rim)}});
         return kExitOk;
     }
     std::printf("a: %s (%s %d×%d)\nb: %s (%s %d×%d, the reference)\n", a.a.c_str(), std::string(layoutName(layA)).c_str(),

@@ -34,26 +34,24 @@ struct CropArgs {
     OutputOptions out;
 };
 
-std::string jsonString(const std::string& s) {
-    std::string o = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') o += '\\';
-        if (static_cast<unsigned char>(c) < 0x20) {
-            char b[8];
-            std::snprintf(b, sizeof b, "\\u%04x", c);
-            o += b;
-            continue;
-        }
-        o += c;
-    }
-    return o + "\"";
-}
-
+/// A number for the notes on stderr, `prec` decimals ("null" when not finite).
 std::string num(double v, int prec = 4) {
     if (!std::isfinite(v)) return "null";
     char b[64];
     std::snprintf(b, sizeof b, "%.*f", prec, v);
     return b;
+}
+
+/// The detector's candidates, best first, for --json.
+Json candidatesJson(const BallDetection& det) {
+    Json list = Json::array();
+    for (const auto& [outline, score] : det.candidates)
+        list.push_back(Json{{"center", {rounded(outline.center.x, 4), rounded(outline.center.y, 4)}},
+                            {"radius", rounded(outline.meanRadius(), 4)},
+                            {"semi_axes", {rounded(outline.semiMajor, 4), rounded(outline.semiMinor, 4)}},
+                            {"angle_deg", rounded(outline.angleRad / kDeg, 3)},
+                            {"score", rounded(score, 4)}});
+    return list;
 }
 
 std::vector<double> parseList(const std::string& text, const std::string& option, size_t count) {
@@ -158,8 +156,7 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     if (!r2) throw UsageError("--rotate-2: expected yaw,pitch,roll in degrees or auto, got '" + a.rotate2 + "'");
     std::vector<LoadedImage> photos;
     std::vector<MirrorBallPhoto> balls;
-    std::ostringstream json;
-    json << "{\"views\": [";
+    Json json{{"views", Json::array()}};
     for (size_t i = 0; i < 2; ++i) {
         photos.push_back(loadInput(a.inputs[i], a.in, cmd));
         const Image& img = photos.back().image;
@@ -181,9 +178,11 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
         auto cone = coneFromOutline(det->outline, cam);
         if (!cone) throw RuntimeError("the outline and focal length give no cone (" + a.inputs[i] + ")");
         balls.push_back(MirrorBallPhoto::perspective(img.width, img.height, cam, *cone));
-        json << (i ? ", " : "") << "{\"input\": " << jsonString(a.inputs[i]) << ", \"center\": [" << num(det->outline.center.x) << ", "
-             << num(det->outline.center.y) << "], \"radius\": " << num(det->outline.meanRadius()) << ", \"confidence\": "
-             << num(det->confidence, 3) << "}";
+        json["views"].push_back(Json{{"input", a.inputs[i]},
+                                     {"center", {rounded(det->outline.center.x, 4), rounded(det->outline.center.y, 4)}},
+                                     {"radius", rounded(det->outline.meanRadius(), 4)},
+                                     {"confidence", rounded(det->confidence, 3)},
+                                     {"candidates", candidatesJson(*det)}});
     }
     const double R = std::max(balls[0].outline().meanRadius(), balls[1].outline().meanRadius());
     const glm::ivec2 outSize = outputSize(R, size, to);
@@ -192,7 +191,7 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     const ResampleOptions ro = resampleOptions(filter, rotation, cmd);
     FuseStats fs;
     Mat3 worldFromSecond = rotationFromYawPitchRoll(r2->x, r2->y, r2->z);
-    json << "], \"rotation_2\": {";
+    Json rotation2 = Json::object();
     if (findRotation) {
         const auto t0 = std::chrono::steady_clock::now();
         AlignOptions ao;
@@ -211,12 +210,15 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
                       num(f.rmsDeg, 3) + "°, confidence " + num(f.confidence, 2) + ", " + num(alignS, 2) + " s)");
         // The matches also refine both outlines: fuse with those.
         std::string moved;
+        Json movedJson = Json::array();
         if (al->outlinesRefined) {
             const BallOutline* refined[2] = {&al->outline1, &al->outline2};
             for (size_t i = 0; i < 2; ++i) {
                 const BallOutline& o = balls[i].outline();
-                moved += (i ? ", " : "") + std::string("[") + num(refined[i]->center.x - o.center.x, 3) + ", " +
-                         num(refined[i]->center.y - o.center.y, 3) + ", " + num(refined[i]->meanRadius() - o.meanRadius(), 3) + "]";
+                const Vec3 shift(refined[i]->center.x - o.center.x, refined[i]->center.y - o.center.y,
+                                 refined[i]->meanRadius() - o.meanRadius());
+                moved += (i ? ", " : "") + std::string("[") + num(shift.x, 3) + ", " + num(shift.y, 3) + ", " + num(shift.z, 3) + "]";
+                movedJson.push_back(Json::array({rounded(shift.x, 3), rounded(shift.y, 3), rounded(shift.z, 3)}));
                 auto cone = coneFromOutline(*refined[i], balls[i].camera());
                 if (!cone) throw RuntimeError("the refined outline gives no cone (" + a.inputs[i] + ")");
                 balls[i] = MirrorBallPhoto::perspective(balls[i].width(), balls[i].height(), balls[i].camera(), *cone);
@@ -226,26 +228,32 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
         if (f.confidence < 0.5)
             warn(cmd, "the found rotation rests on few or clustered matches (confidence " + num(f.confidence, 2) +
                           "): check the fused map, or give --rotate-2 yaw,pitch,roll");
-        json << "\"source\": \"found\", \"yaw_pitch_roll_deg\": [" << num(ypr.x) << ", " << num(ypr.y) << ", " << num(ypr.z)
-             << "], \"angle_deg\": " << num(rotationAngleDeg(worldFromSecond)) << ", \"features\": [" << al->features1 << ", "
-             << al->features2 << "], \"matches\": " << al->matches << ", \"inliers\": " << f.inliers << ", \"rms_deg\": "
-             << num(f.rmsDeg) << ", \"spread_deg\": " << num(f.spreadDeg, 2) << ", \"confidence\": " << num(f.confidence, 3)
-             << ", \"rigid_rms_deg\": " << num(al->rigidRmsDeg) << ", \"outlines_refined\": " << (al->outlinesRefined ? "true" : "false");
-        if (al->outlinesRefined) json << ", \"outline_shift_px\": [" << moved << "]";
-        json << ", \"time_s\": " << num(alignS, 3);
+        rotation2 = Json{{"source", "found"},
+                         {"yaw_pitch_roll_deg", {rounded(ypr.x, 4), rounded(ypr.y, 4), rounded(ypr.z, 4)}},
+                         {"angle_deg", rounded(rotationAngleDeg(worldFromSecond), 4)},
+                         {"features", {al->features1, al->features2}},
+                         {"matches", al->matches},
+                         {"inliers", f.inliers},
+                         {"rms_deg", rounded(f.rmsDeg, 4)},
+                         {"spread_deg", rounded(f.spreadDeg, 2)},
+                         {"confidence", rounded(f.confidence, 3)},
+                         {"rigid_rms_deg", rounded(al->rigidRmsDeg, 4)},
+                         {"outlines_refined", al->outlinesRefined}};
+        if (al->outlinesRefined) rotation2["outline_shift_px"] = movedJson;
+        rotation2["time_s"] = rounded(alignS, 3);
     } else {
-        json << "\"source\": \"--rotate-2\", \"yaw_pitch_roll_deg\": [" << num(r2->x) << ", " << num(r2->y) << ", " << num(r2->z) << "]";
+        rotation2 = Json{{"source", "--rotate-2"}, {"yaw_pitch_roll_deg", {rounded(r2->x, 4), rounded(r2->y, 4), rounded(r2->z, 4)}}};
     }
-    json << "}";
+    json["rotation_2"] = std::move(rotation2);
     auto fused = fuseViews({BallView{&photos[0].image, &balls[0], Mat3(1.0)}, BallView{&photos[1].image, &balls[1], worldFromSecond}},
                            **dstProj, ro, &fs);
     if (!fused) throw RuntimeError(fused.message());
     writeOutput(a.output, *fused, to, a.out, a.inputs, cmd);
     note(cmd, "fused 2 views → " + std::string(layoutName(to)) + " " + std::to_string(outSize.x) + "×" + std::to_string(outSize.y) +
                   ", " + std::to_string(fs.uncovered) + " texels seen by neither → " + a.output);
-    json << ", \"uncovered_texels\": " << fs.uncovered << ", \"output\": {\"path\": " << jsonString(a.output)
-         << ", \"width\": " << outSize.x << ", \"height\": " << outSize.y << "}}";
-    if (a.json) std::cout << json.str() << std::endl;
+    json["uncovered_texels"] = fs.uncovered;
+    json["output"] = Json{{"path", a.output}, {"width", outSize.x}, {"height", outSize.y}};
+    if (a.json) printJson(json);
     return kExitOk;
 }
 
@@ -388,49 +396,55 @@ int runCrop(const CropArgs& a) {
     note(cmd, std::string(line) + " → " + a.output);
 
     if (a.json) {
-        std::ostringstream j;
-        j << "{\"input\": " << jsonString(a.inputs[0]);
-        if (a.inputs.size() > 1) j << ", \"brackets\": " << a.inputs.size();
-        j << ", \"width\": " << W << ", \"height\": " << H;
-        j << ", \"center\": [" << num(o.center.x) << ", " << num(o.center.y) << "], \"radius\": " << num(R);
-        j << ", \"semi_axes\": [" << num(o.semiMajor) << ", " << num(o.semiMinor) << "], \"axis_angle_deg\": "
-          << num(o.angleRad / kDeg, 3);
-        j << ", \"confidence\": " << num(det.confidence, 3)
-          << ", \"outline_source\": " << jsonString(detected ? (a.fit == "ellipse" ? "detected ellipse" : "detected circle")
-                                                             : (a.circle.empty() ? "--ellipse" : "--circle"));
-        if (detected) {
-            j << ", \"detection\": {\"inlier_fraction\": " << num(det.inlierFraction, 3) << ", \"frame_coverage\": "
-              << num(det.frameCoverage, 3) << ", \"largest_gap_deg\": " << num(det.largestGapDeg, 1)
-              << ", \"residual_rms_px\": " << num(det.residualRmsPx, 3) << ", \"edge_points\": " << det.edges.size()
-              << ", \"doubts\": [";
-            for (size_t i = 0; i < det.doubts.size(); ++i) j << (i ? ", " : "") << jsonString(det.doubts[i]);
-            j << "]}";
-        }
-        j << ", \"camera\": {\"model\": " << jsonString(ball->model() == BallModel::Perspective ? "perspective" : "orthographic");
+        Json j{{"input", a.inputs[0]}};
+        if (a.inputs.size() > 1) j["brackets"] = a.inputs.size();
+        j["width"] = W;
+        j["height"] = H;
+        j["center"] = {rounded(o.center.x, 4), rounded(o.center.y, 4)};
+        j["radius"] = rounded(R, 4);
+        j["semi_axes"] = {rounded(o.semiMajor, 4), rounded(o.semiMinor, 4)};
+        j["axis_angle_deg"] = rounded(o.angleRad / kDeg, 3);
+        j["confidence"] = rounded(det.confidence, 3);
+        j["outline_source"] = detected ? (a.fit == "ellipse" ? "detected ellipse" : "detected circle")
+                                       : (a.circle.empty() ? "--ellipse" : "--circle");
+        if (detected)
+            j["detection"] = Json{{"inlier_fraction", rounded(det.inlierFraction, 3)},
+                                  {"frame_coverage", rounded(det.frameCoverage, 3)},
+                                  {"largest_gap_deg", rounded(det.largestGapDeg, 1)},
+                                  {"residual_rms_px", rounded(det.residualRmsPx, 3)},
+                                  {"edge_points", det.edges.size()},
+                                  {"doubts", det.doubts}};
+        // The detector's candidates, best first (empty for a given --circle / --ellipse).
+        j["candidates"] = candidatesJson(det);
+        Json camera{{"model", ball->model() == BallModel::Perspective ? "perspective" : "orthographic"}};
         if (ball->model() == BallModel::Perspective) {
             const Vec3 ax = ball->cone().axis;
-            j << ", \"focal_px\": " << num(cam.focalPx, 3) << ", \"focal_source\": " << jsonString(focalSource)
-              << ", \"principal_point\": [" << num(cam.principalPoint.x, 2) << ", " << num(cam.principalPoint.y, 2) << "]"
-              << ", \"hfov_deg\": " << num(2 * std::atan(0.5 * W / cam.focalPx) / kDeg, 3)
-              << ", \"ball_axis\": [" << num(ax.x, 6) << ", " << num(ax.y, 6) << ", " << num(ax.z, 6) << "]"
-              << ", \"off_axis_deg\": " << num(std::acos(std::clamp(-ax.z, -1.0, 1.0)) / kDeg, 3)
-              << ", \"ball_distance_radii\": " << num(ball->cone().distance(), 4);
+            camera["focal_px"] = rounded(cam.focalPx, 3);
+            camera["focal_source"] = focalSource;
+            camera["principal_point"] = {rounded(cam.principalPoint.x, 2), rounded(cam.principalPoint.y, 2)};
+            camera["hfov_deg"] = rounded(2 * std::atan(0.5 * W / cam.focalPx) / kDeg, 3);
+            camera["ball_axis"] = {rounded(ax.x, 6), rounded(ax.y, 6), rounded(ax.z, 6)};
+            camera["off_axis_deg"] = rounded(std::acos(std::clamp(-ax.z, -1.0, 1.0)) / kDeg, 3);
+            camera["ball_distance_radii"] = rounded(ball->cone().distance(), 4);
         }
-        j << "}";
-        j << ", \"blind_cone\": {\"half_angle_deg\": " << num(beta / kDeg, 4) << ", \"solid_angle_sr\": "
-          << num(2 * kPi * (1 - std::cos(beta)), 5) << ", \"texels\": " << stats.emptyTexels << "}";
+        j["camera"] = std::move(camera);
+        j["blind_cone"] = Json{{"half_angle_deg", rounded(beta / kDeg, 4)},
+                               {"solid_angle_sr", rounded(2 * kPi * (1 - std::cos(beta)), 5)},
+                               {"texels", stats.emptyTexels}};
         // Sampling: a ball of R px carries about R·π/360 photo pixels per degree at its centre
         // (dθ = 2 dρ/R there); a latlong wider than π·R only interpolates.
-        j << ", \"sampling\": {\"photo_px_per_deg_center\": " << num(R * kPi / 360, 3)
-          << ", \"useful_latlong_width\": " << int(std::lround(kPi * R))
-          << ", \"output_texels_per_deg\": " << num(layoutResolution(to, outSize.x, outSize.y) /
-                                                    (to == Layout::LatLong ? 180.0 : to == Layout::Sphere ? 720.0 / kPi : to == Layout::Angular ? 360.0 : 90.0), 3)
-          << "}";
-        j << ", \"output\": {\"path\": " << jsonString(a.output) << ", \"layout\": " << jsonString(std::string(layoutName(to)))
-          << ", \"width\": " << outSize.x << ", \"height\": " << outSize.y << ", \"filter\": "
-          << jsonString(std::string(filterName(filter))) << "}";
-        j << ", \"timing_s\": {\"load_detect\": " << num(detectS, 3) << ", \"unwarp\": " << num(unwarpS, 3) << "}}";
-        std::cout << j.str() << std::endl;
+        const double texelsPerDeg = layoutResolution(to, outSize.x, outSize.y) /
+                                    (to == Layout::LatLong ? 180.0 : to == Layout::Sphere ? 720.0 / kPi : to == Layout::Angular ? 360.0 : 90.0);
+        j["sampling"] = Json{{"photo_px_per_deg_center", rounded(R * kPi / 360, 3)},
+                             {"useful_latlong_width", int(std::lround(kPi * R))},
+                             {"output_texels_per_deg", rounded(texelsPerDeg, 3)}};
+        j["output"] = Json{{"path", a.output},
+                           {"layout", std::string(layoutName(to))},
+                           {"width", outSize.x},
+                           {"height", outSize.y},
+                           {"filter", std::string(filterName(filter))}};
+        j["timing_s"] = Json{{"load_detect", rounded(detectS, 3)}, {"unwarp", rounded(unwarpS, 3)}};
+        printJson(j);
     }
     return kExitOk;
 }

@@ -15,18 +15,9 @@ struct InfoArgs {
     InputOptions in;
 };
 
-std::string jsonEscape(const std::string& s) {
-    std::string o;
-    for (char c : s) {
-        if (c == '"' || c == '\\') o += '\\';
-        if (static_cast<unsigned char>(c) < 0x20) continue;
-        o += c;
-    }
-    return o;
-}
-
 int runInfo(const InfoArgs& a) {
     int rc = kExitOk;
+    Json all = Json::array();
     checkColorSpaceOption(a.in.colorSpace);
     for (size_t k = 0; k < a.inputs.size(); ++k) {
         const std::string& path = a.inputs[k];
@@ -70,20 +61,28 @@ int runInfo(const InfoArgs& a) {
             return rgba[c];
         };
         if (a.json) {
-            std::printf("%s{\"file\": \"%s\", \"format\": \"%s\", \"width\": %d, \"height\": %d, \"channels\": %d, "
-                        "\"pixel_type\": \"%s\", \"layout\": \"%s\", \"layout_reason\": \"%s\", \"colorspace\": \"%s\", "
-                        "\"nan\": %zu, \"inf\": %zu, \"negative\": %zu, \"stats\": {",
-                        k == 0 && a.inputs.size() > 1 ? "[" : "", jsonEscape(path).c_str(), fi.format.c_str(), img.width,
-                        img.height, fi.fileChannels, fi.pixelType.c_str(), layout.c_str(), why.c_str(),
-                        fi.colorSpaceApplied.c_str(), bad.nan, bad.inf, bad.negative);
+            Json j{{"file", path},
+                   {"format", fi.format},
+                   {"width", img.width},
+                   {"height", img.height},
+                   {"channels", fi.fileChannels},
+                   {"pixel_type", fi.pixelType},
+                   {"layout", layout},
+                   {"layout_reason", why},
+                   {"colorspace", fi.colorSpaceApplied},
+                   {"nan", bad.nan},
+                   {"inf", bad.inf},
+                   {"negative", bad.negative}};
+            Json stats = Json::object();
             for (int c = 0; c < nc; ++c)
-                std::printf("%s\"%s\": {\"min\": %.9g, \"max\": %.9g, \"mean\": %.9g}", c ? ", " : "", chanName(c).c_str(),
-                            finite[c] ? mn[c] : 0.0, finite[c] ? mx[c] : 0.0, finite[c] ? sum[c] / finite[c] : 0.0);
-            std::printf("}");
-            if (fi.exposureTime) std::printf(", \"exposure_time\": %g", *fi.exposureTime);
-            if (fi.focalLengthMm) std::printf(", \"focal_length_mm\": %g", *fi.focalLengthMm);
-            if (fi.focalLength35mm) std::printf(", \"focal_length_35mm\": %g", *fi.focalLength35mm);
-            std::printf("}%s\n", a.inputs.size() > 1 ? (k + 1 == a.inputs.size() ? "]" : ",") : "");
+                stats[chanName(c)] = Json{{"min", finite[c] ? mn[c] : 0.0},
+                                          {"max", finite[c] ? mx[c] : 0.0},
+                                          {"mean", finite[c] ? sum[c] / double(finite[c]) : 0.0}};
+            j["stats"] = std::move(stats);
+            if (fi.exposureTime) j["exposure_time"] = *fi.exposureTime;
+            if (fi.focalLengthMm) j["focal_length_mm"] = *fi.focalLengthMm;
+            if (fi.focalLength35mm) j["focal_length_35mm"] = *fi.focalLength35mm;
+            all.push_back(std::move(j));
             continue;
         }
         std::printf("%s\n", path.c_str());
@@ -108,13 +107,15 @@ int runInfo(const InfoArgs& a) {
             std::printf("\n");
         }
     }
+    // One object for one file, an array of them for several (files that failed are left out).
+    if (a.json && !all.empty()) printJson(a.inputs.size() == 1 ? all[0] : all);
     return rc;
 }
 
 std::function<int()> setupInfo(CLI::App& app) {
     auto a = std::make_shared<InfoArgs>();
     app.add_option("inputs", a->inputs, "Image files")->required();
-    app.add_flag("--json", a->json, "Print one JSON object per file");
+    app.add_flag("--json", a->json, "Print the figures as JSON: one object, or an array of one per file");
     addInputOptions(app, a->in);
     app.footer(R"(Examples:
   sphmap info probe.exr

@@ -39,6 +39,17 @@ void warn(const std::string& command, const std::string& text) {
     std::cerr << "sphmap " << command << ": warning: " << text << "\n";
 }
 
+void printJson(const Json& value) {
+    std::cout << value.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
+}
+
+double rounded(double v, int decimals) {
+    if (!std::isfinite(v)) return v;
+    const double scale = std::pow(10.0, decimals);
+    const double r = std::round(v * scale) / scale;
+    return std::isfinite(r) ? r : v;
+}
+
 CLI::Validator finiteNumber() {
     // CLI::Range lets NaN through (every comparison with NaN is false).
     return CLI::Validator(

@@ -3,6 +3,7 @@
 // reporting and the progress bar. Each tools/cmd_*.cpp registers itself with
 // `static const bool registered = sphmap::cli::registerCommand({...});`
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <functional>
 #include <memory>
@@ -97,6 +98,15 @@ Filter filterOption(const std::string& value, const std::string& option);
 /// A Reporter that prints warnings to stderr (prefixed "sphmap CMD: warning: ") and draws a
 /// progress bar for operations longer than a second, unless --quiet.
 Reporter makeReporter(const std::string& command);
+
+/// JSON output (--json): nlohmann's, keys in the order they were added.
+using Json = nlohmann::ordered_json;
+/// Prints `value` to stdout, indented, one newline after it. Text that is not UTF-8 (a path in
+/// another encoding) comes out with U+FFFD in place of the bad bytes; NaN and Inf as null.
+void printJson(const Json& value);
+/// `v` rounded to `decimals` places (for figures whose last digits are noise); NaN and Inf
+/// stay as they are (null in the output).
+double rounded(double v, int decimals);
 
 /// Prints "sphmap CMD: note: ..." unless --quiet.
 void note(const std::string& command, const std::string& text);
