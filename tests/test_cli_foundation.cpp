@@ -96,6 +96,50 @@ TEST(CliConvert, RotationMovesTheView) {
     EXPECT_EQ(c.exitCode, 0);
 }
 
+TEST(CliConvert, WithoutToKeepsTheLayoutAndSize) {
+    // No --to: a plain format change, as oiiotool would do it: the input's layout and size, the
+    // pixels as they are (no resampling). It used to be refused ("--to is required").
+    const std::string dir = test::scratch("cli_keep_layout");
+    auto r = test::sphmap("convert " + env() + " -o " + dir + "/same.png");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("layout and size kept"), std::string::npos) << r.output;
+    auto png = readImageInfo(dir + "/same.png");
+    ASSERT_TRUE(png.ok()) << png.message();
+    EXPECT_EQ(png->width, 1024);
+    EXPECT_EQ(png->height, 512);
+
+    r = test::sphmap("convert " + env() + " -o " + dir + "/same.exr -q");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto in = readImage(env()), out = readImage(dir + "/same.exr");
+    ASSERT_TRUE(in.ok() && out.ok());
+    ASSERT_EQ(out->image.width, in->image.width);
+    ASSERT_EQ(out->image.height, in->image.height);
+    EXPECT_TRUE(out->image.pixels == in->image.pixels) << "a format change must keep the pixels";
+    ASSERT_TRUE(out->info.layoutAttribute.has_value());
+    EXPECT_EQ(*out->info.layoutAttribute, Layout::LatLong);
+
+    // A sphere map stays a sphere map of its size; --size alone resizes in the input's layout.
+    ASSERT_EQ(test::sphmap("convert " + env() + " -o " + dir + "/s.exr --to sphere --size 128 -q").exitCode, 0);
+    r = test::sphmap("convert " + dir + "/s.exr -o " + dir + "/s2.tif -q");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto s2 = readImageInfo(dir + "/s2.tif");
+    ASSERT_TRUE(s2.ok()) << s2.message();
+    EXPECT_EQ(s2->width, 128);
+    EXPECT_EQ(s2->height, 128);
+    r = test::sphmap("convert " + env() + " -o " + dir + "/half.exr --size 512 -q");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto half = readImageInfo(dir + "/half.exr");
+    ASSERT_TRUE(half.ok());
+    EXPECT_EQ(half->width, 512);
+    EXPECT_EQ(half->height, 256);
+    // A size that does not fit the input's layout (a sphere map is square) is still a usage
+    // error naming --size.
+    r = test::sphmap("convert " + dir + "/s.exr -o " + dir + "/bad.exr --size 100x50 -q");
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("--size"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir + "/bad.exr"));
+}
+
 TEST(CliConvert, FacesWriteSixFilesAndReadBack) {
     const std::string dir = test::scratch("cli_faces");
     ASSERT_EQ(test::sphmap("convert " + env() + " -o " + dir + "/sky.exr --to faces --size 32 -q").exitCode, 0);

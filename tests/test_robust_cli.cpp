@@ -575,7 +575,7 @@ TEST(RobustOptions, EveryOutOfRangeValueIsAUsageErrorNamingTheOption) {
         {"convert " + in + o + " --to sphere --filter sinc", "--filter: unknown filter 'sinc' (allowed: nearest"},
         {"convert " + in + o + " --to sphere --colorspace nosuchspace", "--colorspace: unknown colour space 'nosuchspace'"},
         {"info " + in + " --colorspace nosuchspace", "--colorspace"},
-        {"convert " + in + o, "--to"},
+        {"convert " + in + o + " --size 12x", "--size"},  // no --to: checked against the input's layout
         {"convert " + in + o + " --to sphere --to latlong", "--to"},
         {"convert " + in + " " + in + o + " --to sphere", in},
         {"convert", "input"},

@@ -18,20 +18,47 @@ struct ConvertArgs {
 
 int runConvert(const ConvertArgs& a) {
     const std::string cmd = "convert";
-    const Layout to = layoutOption(a.to, "--to");
+    // Without --to the output keeps the input's layout (known once it is read).
+    const std::optional<Layout> toGiven = a.to.empty() ? std::nullopt : std::optional<Layout>(layoutOption(a.to, "--to"));
     const Filter filter = filterOption(a.filter, "--filter");
     const Mat3 rotation = rotationOption(a.rotate, "--rotate");
     if (a.sizeGiven && a.size.empty()) throw UsageError("--size: expected N or WxH, got an empty value");
-    const std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
+    if (toGiven) sizeOption(a.size, *toGiven, "--size");  // reject a bad size before reading
     if (!a.from.empty()) layoutOption(a.from, "--from");  // reject a bad name before reading
 
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
     const Layout from = resolveLayout(loaded, a.from, cmd);
+    const Layout to = toGiven ? *toGiven : from;
+    const std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
     auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
     if (!srcProj) throw UsageError(srcProj.message());
-    const glm::ivec2 outSize = size ? *size : matchingSize(from, loaded.image.width, loaded.image.height, to);
+    // Default size: the input's own in its own layout, else the one keeping its angular resolution.
+    const glm::ivec2 outSize = size ? *size
+                               : to == from ? glm::ivec2(loaded.image.width, loaded.image.height)
+                                            : matchingSize(from, loaded.image.width, loaded.image.height, to);
     auto dstProj = makeProjection(to, outSize.x, outSize.y);
     if (!dstProj) throw UsageError("--size: " + dstProj.message());
+
+    // Same layout, same size, no rotation: a plain format change, the pixels as they are.
+    if (to == from && outSize == glm::ivec2(loaded.image.width, loaded.image.height) && rotation == Mat3(1.0)) {
+        Image out = std::move(loaded.image);
+        if (a.alpha && !out.hasAlpha()) {
+            // --alpha: 1 where the layout holds a direction (a sphere map's disc), 0 elsewhere.
+            Image withAlpha(out.width, out.height, out.channels + 1);
+            for (int y = 0; y < out.height; ++y)
+                for (int x = 0; x < out.width; ++x) {
+                    const float* s = out.at(x, y);
+                    float* d = withAlpha.at(x, y);
+                    for (int c = 0; c < out.channels; ++c) d[c] = s[c];
+                    d[out.channels] = (*dstProj)->texelValid(x, y) ? 1.0f : 0.0f;
+                }
+            out = std::move(withAlpha);
+        }
+        writeOutput(a.output, out, to, a.out, {a.input}, cmd);
+        note(cmd, std::string(layoutName(from)) + " " + std::to_string(outSize.x) + "×" + std::to_string(outSize.y) +
+                      ", layout and size kept (no resampling) → " + a.output);
+        return kExitOk;
+    }
 
     ResampleOptions ro;
     ro.filter = filter;
@@ -60,7 +87,8 @@ std::function<int()> setupConvert(CLI::App& app) {
     auto a = std::make_shared<ConvertArgs>();
     app.add_option("input", a->input, "Input map (EXR, HDR, PNG, JPEG, TIFF; *_px.ext reads six face files)")->required();
     app.add_option("-o,--output", a->output, "Output file (the format follows the extension)")->required();
-    app.add_option("--to", a->to, "Output layout: " + layoutNameList())->required();
+    app.add_option("--to", a->to,
+                   "Output layout: " + layoutNameList() + " (default: the input's, and its size: a plain format change)");
     app.add_option("--from", a->from, "Input layout (default: the file's envmap attribute, else a guess from the aspect ratio)");
     app.add_option_function<std::string>("--size", [a](const std::string& v) { a->size = v; a->sizeGiven = true; },
                    "Output size: N (the disc / face / height, or the width of a latlong) or WxH; default keeps the input's "
@@ -76,7 +104,8 @@ std::function<int()> setupConvert(CLI::App& app) {
   sphmap convert env.exr -o env_sphere.exr --to sphere --size 1024
   sphmap convert probe.exr -o probe.png --to latlong --exposure -1       (a PNG preview)
   sphmap convert env.hdr -o cube.exr --to cube --filter bicubic --rotate 180,0,0
-  sphmap convert env.exr -o sky.exr --to faces      (writes sky_px.exr ... sky_nz.exr))");
+  sphmap convert env.exr -o sky.exr --to faces      (writes sky_px.exr ... sky_nz.exr)
+  sphmap convert probe.exr -o probe.png              (same layout and size: a format change))");
     return [a] { return runConvert(*a); };
 }
 
