@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -182,6 +183,53 @@ TEST(CliErrors, BadOptionsAreUsageErrors) {
         EXPECT_NE(r.output.find(c.mustSay), std::string::npos) << c.args << "\n" << r.output;
         EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
     }
+    EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+}
+
+TEST(CliErrors, EnumAndListOptionsShareOneMessageShape) {
+    // Every enum option is checked by one helper and every list option (numbers, sizes, angles,
+    // times) parsed by one: the same message shape, naming the option, the value and what is
+    // allowed, and exit code 2, whichever the command.
+    const std::string dir = test::scratch("cli_option_shape");
+    const std::string o = " -o " + dir + "/x.exr", in = env();
+    ASSERT_EQ(test::sphmap("convert " + in + " -o " + dir + "/s.exr --to sphere --size 64 -q").exitCode, 0);
+    const std::string sphere = dir + "/s.exr";
+    struct Case {
+        std::string args, option, value;
+    };
+    const std::vector<Case> enums = {
+        {"convert " + in + o + " --bad-pixels maybe", "--bad-pixels", "maybe"},
+        {"info " + in + " --bad-pixels sometimes", "--bad-pixels", "sometimes"},
+        {"convert " + in + o + " --to sphere --filter sinc", "--filter", "sinc"},
+        {"blur " + in + o + " --sigma 5 --method magic", "--method", "magic"},
+        {"blur " + in + o + " --sigma 5 --to hexagon", "--to", "hexagon"},
+        {"merge a.jpg b.jpg" + o + " --response guess", "--response", "guess"},
+        {"crop " + sphere + o + " --fit square", "--fit", "square"},
+        {"compare " + in + " " + sphere + " --from-b hexagon", "--from-b", "hexagon"},
+    };
+    const std::vector<Case> lists = {
+        {"merge a.jpg b.jpg" + o + " --times 0.1,x", "--times", "0.1,x"},
+        {"merge a.jpg b.jpg" + o + " --times 0.1", "--times", "0.1"},
+        {"blur " + in + " -o " + dir + "/g_%d.exr --sigmas 2,-4", "--sigmas", "2,-4"},
+        {"blur " + in + o + " --sigma 200", "--sigma", "200"},
+        {"convert " + in + o + " --to sphere --rotate 1,2", "--rotate", "1,2"},
+        {"convert " + in + o + " --to sphere --size 12x", "--size", "12x"},
+        {"blur " + in + o + " --sigma 5 --to cube --size 10x20", "--size", "10x20"},
+        {"crop " + sphere + o + " --circle 32,abc,10", "--circle", "32,abc,10"},
+        {"crop " + sphere + " " + sphere + o + " --hfov 30 --rotate-2 sideways", "--rotate-2", "sideways"},
+    };
+    const std::regex enumShape("sphmap (\\w+): error: (--[\\w-]+): unknown \\w+ '([^']*)' \\(allowed: [^)]+\\)\n");
+    const std::regex listShape("sphmap (\\w+): error: (--[\\w-]+): bad value '([^']*)': .+ \\(allowed: .+\\)\n");
+    for (const auto& [cases, shape] : {std::pair{&enums, &enumShape}, std::pair{&lists, &listShape}})
+        for (const Case& c : *cases) {
+            const auto r = test::sphmap(c.args);
+            EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
+            std::smatch m;
+            ASSERT_TRUE(std::regex_search(r.output, m, *shape)) << c.args << "\n" << r.output;
+            EXPECT_EQ(m[1], c.args.substr(0, c.args.find(' '))) << r.output;
+            EXPECT_EQ(m[2], c.option) << r.output;
+            EXPECT_EQ(m[3], c.value) << r.output;
+        }
     EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }
 

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <sstream>
 
 #include "command.h"
 #include "sphmap/blur.h"
@@ -25,40 +24,25 @@ struct BlurArgs {
     OutputOptions out;
 };
 
-constexpr double kPi = 3.14159265358979323846;
-
-/// "8", "8deg", "8°" or "0.14rad" → degrees.
-std::optional<double> parseAngleDeg(std::string text) {
-    double scale = 1.0;
-    auto strip = [&](const std::string& suffix, double s) {
-        if (text.size() > suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0) {
-            text.resize(text.size() - suffix.size());
-            scale = s;
-            return true;
-        }
-        return false;
-    };
-    strip("deg", 1.0) || strip("°", 1.0) || strip("rad", 180.0 / kPi);
-    try {
-        size_t used = 0;
-        const double v = std::stod(text, &used);
-        if (used != text.size() || !std::isfinite(v)) return std::nullopt;
-        return v * scale;
-    } catch (...) {
-        return std::nullopt;
-    }
-}
-
 double positive(double v, const std::string& option, const std::string& what) {
     if (!(v > 0) || !std::isfinite(v)) throw UsageError(option + ": expected " + what + ", got " + std::to_string(v));
     return v;
 }
 
-std::unique_ptr<Kernel> sigmaKernel(const std::string& text, const std::string& option) {
-    const auto deg = parseAngleDeg(text);
-    if (!deg || !(*deg > 0) || *deg > 180)
-        throw UsageError(option + ": expected an angle in (0, 180] degrees such as 8 or 8deg or 0.14rad, got '" + text + "'");
-    return makeGaussianKernel(kappaFromSigmaDeg(*deg));
+const char* kAngleAllowed = "angles in (0, 180] degrees such as 8, 8deg or 0.14rad";
+
+/// --sigma (one angle) and --sigmas (a list of them): Gaussian kernels.
+std::vector<std::unique_ptr<Kernel>> sigmaKernels(const std::string& text, const std::string& option, size_t maxCount) {
+    std::vector<std::unique_ptr<Kernel>> kernels;
+    for (double deg : listOption(text, option,
+                                 {.allowed = maxCount == 1 ? std::string("an angle in (0, 180] degrees such as 8, 8deg or 0.14rad")
+                                                           : std::string("σ1,σ2,... ") + kAngleAllowed,
+                                  .minCount = 1,
+                                  .maxCount = maxCount,
+                                  .item = angleDegItem,
+                                  .itemWhat = "an angle in (0, 180] degrees"}))
+        kernels.push_back(makeGaussianKernel(kappaFromSigmaDeg(deg)));
+    return kernels;
 }
 
 /// The kernels the options ask for, one per level.
@@ -88,7 +72,7 @@ std::vector<std::unique_ptr<Kernel>> kernelsFrom(const BlurArgs& a, BlurOptions&
         // The kernel only names the level; the image method uses the pixel σ.
         kernels.push_back(makeGaussianKernel(1.0));
     } else if (!a.sigma.empty()) {
-        kernels.push_back(sigmaKernel(a.sigma, "--sigma"));
+        kernels = sigmaKernels(a.sigma, "--sigma", 1);
     } else if (given(a.kappa)) {
         kernels.push_back(makeGaussianKernel(positive(a.kappa, "--kappa", "a positive concentration")));
     } else if (given(a.phong)) {
@@ -101,10 +85,7 @@ std::vector<std::unique_ptr<Kernel>> kernelsFrom(const BlurArgs& a, BlurOptions&
     } else if (a.irradiance) {
         kernels.push_back(makeCosineKernel());
     } else if (!a.sigmas.empty()) {
-        std::stringstream ss(a.sigmas);
-        std::string item;
-        while (std::getline(ss, item, ',')) kernels.push_back(sigmaKernel(item, "--sigmas"));
-        if (kernels.empty()) throw UsageError("--sigmas: expected a list such as 2,4,8,16");
+        kernels = sigmaKernels(a.sigmas, "--sigmas", 64);
     } else {
         if (a.levels < 1 || a.levels > 32) throw UsageError("--levels: expected 1 to 32 levels, got " + std::to_string(a.levels));
         kernels = roughnessSchedule(a.levels);
@@ -115,9 +96,7 @@ std::vector<std::unique_ptr<Kernel>> kernelsFrom(const BlurArgs& a, BlurOptions&
 int runBlur(const BlurArgs& a) {
     const std::string cmd = "blur";
     BlurOptions options;
-    const auto method = parseBlurMethod(a.method);
-    if (!method) throw UsageError("--method: expected one of " + blurMethodList() + ", got '" + a.method + "'");
-    options.method = *method;
+    options.method = choiceOption(a.method, "--method", "method", parseBlurMethod, blurMethodList());
     options.maxError = positive(a.maxError, "--max-error", "a positive relative RMSE such as 0.005");
     if (a.tail != 0) {
         if (!(a.tail > 0 && a.tail < 0.5)) throw UsageError("--tail: expected an energy fraction in (0, 0.5), got " + std::to_string(a.tail));
@@ -129,7 +108,7 @@ int runBlur(const BlurArgs& a) {
         throw UsageError("-o: a chain of " + std::to_string(kernels.size()) +
                          " levels needs a pattern with one %d such as glossy_%d.exr, got '" + a.output + "'");
     if (!a.from.empty()) layoutOption(a.from, "--from");
-    if (!a.to.empty()) layoutOption(a.to, "--to");
+    if (!a.to.empty()) sizeOption(a.size, layoutOption(a.to, "--to"), "--size");  // bad values before reading
 
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
     const Layout from = resolveLayout(loaded, a.from, cmd);
@@ -137,10 +116,7 @@ int runBlur(const BlurArgs& a) {
     auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
     if (!srcProj) throw UsageError(srcProj.message());
     glm::ivec2 outSize(loaded.image.width, loaded.image.height);
-    if (!a.size.empty()) {
-        const auto size = parseSize(a.size, to);
-        if (!size) throw UsageError("--size: expected N or WxH, got '" + a.size + "'");
-        if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError("--size: " + s.message());
+    if (const auto size = sizeOption(a.size, to, "--size")) {
         outSize = *size;
     } else if (to != from) {
         outSize = matchingSize(from, loaded.image.width, loaded.image.height, to);

@@ -22,9 +22,13 @@ Json regionJson(const RegionError& r) {
 
 int runCompare(const CompareArgs& a) {
     const std::string cmd = "compare";
+    // Bad names are refused before reading.
+    if (!a.fromA.empty()) layoutOption(a.fromA, "--from-a");
+    if (!a.fromB.empty()) layoutOption(a.fromB, "--from-b");
+    checkInputOptions(a.in);
     LoadedImage la = loadInput(a.a, a.in, cmd);
     LoadedImage lb = loadInput(a.b, a.in, cmd);
-    const Layout layA = resolveLayout(la, a.fromA, cmd), layB = resolveLayout(lb, a.fromB, cmd);
+    const Layout layA = resolveLayout(la, a.fromA, cmd, "--from-a"), layB = resolveLayout(lb, a.fromB, cmd, "--from-b");
     auto pa = makeProjection(layA, la.image.width, la.image.height);
     auto pb = makeProjection(layB, lb.image.width, lb.image.height);
     if (!pa) throw UsageError(pa.message());

@@ -19,16 +19,17 @@ struct ConvertArgs {
 int runConvert(const ConvertArgs& a) {
     const std::string cmd = "convert";
     // Without --to the output keeps the input's layout (known once it is read).
-    const std::optional<Layout> toGiven = a.to.empty() ? std::nullopt : std::optional<Layout>(layoutOption(a.to, "--to"));
+    const bool toGiven = !a.to.empty();
+    if (toGiven) layoutOption(a.to, "--to");
     const Filter filter = filterOption(a.filter, "--filter");
     const Mat3 rotation = rotationOption(a.rotate, "--rotate");
-    if (a.sizeGiven && a.size.empty()) throw UsageError("--size: expected N or WxH, got an empty value");
-    if (toGiven) sizeOption(a.size, *toGiven, "--size");  // reject a bad size before reading
+    if (a.sizeGiven && a.size.empty()) badValue("--size", a.size, "empty", "N or WxH, whole numbers from 1 to 65536");
+    if (toGiven) sizeOption(a.size, layoutOption(a.to, "--to"), "--size");  // reject bad values before reading
     if (!a.from.empty()) layoutOption(a.from, "--from");  // reject a bad name before reading
 
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
     const Layout from = resolveLayout(loaded, a.from, cmd);
-    const Layout to = toGiven ? *toGiven : from;
+    const Layout to = toGiven ? layoutOption(a.to, "--to") : from;
     const std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
     auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
     if (!srcProj) throw UsageError(srcProj.message());

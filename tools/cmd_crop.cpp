@@ -54,23 +54,22 @@ Json candidatesJson(const BallDetection& det) {
     return list;
 }
 
-std::vector<double> parseList(const std::string& text, const std::string& option, size_t count) {
-    std::vector<double> v;
-    std::stringstream ss(text);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-        try {
-            size_t used = 0;
-            const double d = std::stod(item, &used);
-            if (used != item.size() || !std::isfinite(d)) throw std::invalid_argument(item);
-            v.push_back(d);
-        } catch (const std::exception&) {
-            throw UsageError(option + ": '" + item + "' is not a number (in '" + text + "')");
-        }
-    }
-    if (count && v.size() != count)
-        throw UsageError(option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
-    return v;
+/// --fit: true for an ellipse.
+bool ellipseFit(const std::string& fit) { return choiceOption<bool>(fit, "--fit", "fit", {{"circle", false}, {"ellipse", true}}); }
+
+/// --times for n brackets.
+std::vector<double> timesOption(const std::string& text, size_t n) {
+    return listOption(text, "--times",
+                      {.allowed = "t1,t2,... exposure times in seconds, one per bracket (" + std::to_string(n) + ")",
+                       .minCount = n,
+                       .maxCount = n,
+                       .item = positiveItem,
+                       .itemWhat = "a positive number of seconds"});
+}
+
+/// --circle, --ellipse, --principal-point: `count` numbers.
+std::vector<double> numbersOption(const std::string& text, const std::string& option, size_t count, const std::string& allowed) {
+    return listOption(text, option, {.allowed = allowed, .minCount = count, .maxCount = count});
 }
 
 // Loads the photo, or merges the brackets into one.
@@ -79,7 +78,7 @@ LoadedImage loadPhotos(const CropArgs& a, const std::string& cmd) {
     std::vector<Image> brackets;
     std::vector<double> times;
     LoadedImage first;
-    const std::vector<double> given = a.times.empty() ? std::vector<double>{} : parseList(a.times, "--times", a.inputs.size());
+    const std::vector<double> given = a.times.empty() ? std::vector<double>{} : timesOption(a.times, a.inputs.size());
     for (size_t i = 0; i < a.inputs.size(); ++i) {
         ReadOptions ro{.colorSpace = "linear", .maxPixels = a.in.maxPixels};
         auto r = readImage(a.inputs[i], ro);
@@ -152,8 +151,10 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
     if (a.rotate2.empty())
         note(cmd, "two photos, not an exposure bracket (no --times, EXIF exposure times missing or equal): fusing them as two "
                   "views of one ball");
-    const auto r2 = findRotation ? std::optional<Vec3>(Vec3(0)) : parseTriple(a.rotate2);
-    if (!r2) throw UsageError("--rotate-2: expected yaw,pitch,roll in degrees or auto, got '" + a.rotate2 + "'");
+    const std::vector<double> r2v =
+        findRotation ? std::vector<double>{0, 0, 0}
+                     : listOption(a.rotate2, "--rotate-2", {.allowed = "yaw,pitch,roll in degrees, or auto", .minCount = 3, .maxCount = 3});
+    const std::optional<Vec3> r2 = Vec3(r2v[0], r2v[1], r2v[2]);
     std::vector<LoadedImage> photos;
     std::vector<MirrorBallPhoto> balls;
     Json json{{"views", Json::array()}};
@@ -161,7 +162,7 @@ int runFusion(const CropArgs& a, Layout to, Filter filter, const Mat3& rotation,
         photos.push_back(loadInput(a.inputs[i], a.in, cmd));
         const Image& img = photos.back().image;
         DetectOptions dopt;
-        dopt.ellipse = a.fit == "ellipse";
+        dopt.ellipse = ellipseFit(a.fit);
         dopt.reporter = makeReporter(cmd);
         auto det = detectBall(img, dopt);
         if (!det) throw RuntimeError(det.message() + " (" + a.inputs[i] + ")");
@@ -273,8 +274,9 @@ int runCrop(const CropArgs& a) {
         throw UsageError("--ball-diameter must be less than twice --distance (the distance is to the ball's centre)");
     if (a.orthographic && focalWays) throw UsageError("--orthographic ignores the camera: drop --hfov/--focal-*/--distance");
     if (!a.circle.empty() && !a.ellipse.empty()) throw UsageError("give --circle or --ellipse, not both");
-    if (a.fit != "circle" && a.fit != "ellipse") throw UsageError("--fit: expected circle or ellipse, got '" + a.fit + "'");
-    if (a.inputs.size() > 1 && !a.times.empty()) parseList(a.times, "--times", a.inputs.size());
+    ellipseFit(a.fit);
+    checkInputOptions(a.in);  // before the bracket path, which reads the files itself
+    if (a.inputs.size() > 1 && !a.times.empty()) timesOption(a.times, a.inputs.size());
 
     if (!a.rotate2.empty() || twoViewsOfOneBall(a)) return runFusion(a, to, filter, rotation, size);
     const auto t0 = std::chrono::steady_clock::now();
@@ -292,13 +294,13 @@ int runCrop(const CropArgs& a) {
     };
     bool detected = false;
     if (!a.circle.empty()) {
-        const auto v = parseList(a.circle, "--circle", 3);
+        const auto v = numbersOption(a.circle, "--circle", 3, "cx,cy,r in pixels");
         if (!(v[2] > 0)) throw UsageError("--circle: the radius must be positive");
         checkInFrame("--circle", Vec2(v[0], v[1]), v[2]);
         det.outline = BallOutline::circle(Vec2(v[0], v[1]), v[2]);
         det.confidence = 1;
     } else if (!a.ellipse.empty()) {
-        const auto v = parseList(a.ellipse, "--ellipse", 5);
+        const auto v = numbersOption(a.ellipse, "--ellipse", 5, "cx,cy,a,b,angle (pixels, degrees)");
         if (!(v[2] > 0) || !(v[3] > 0)) throw UsageError("--ellipse cx,cy,a,b,angle: the semi-axes must be positive");
         checkInFrame("--ellipse", Vec2(v[0], v[1]), std::max(v[2], v[3]));
         det.outline = BallOutline{Vec2(v[0], v[1]), std::max(v[2], v[3]), std::min(v[2], v[3]),
@@ -306,7 +308,7 @@ int runCrop(const CropArgs& a) {
         det.confidence = 1;
     } else {
         DetectOptions dopt;
-        dopt.ellipse = a.fit == "ellipse";
+        dopt.ellipse = ellipseFit(a.fit);
         dopt.reporter = makeReporter(cmd);
         auto r = detectBall(photo, dopt);
         if (!r) throw RuntimeError(r.message() + " (" + a.inputs[0] + ")");
@@ -335,7 +337,7 @@ int runCrop(const CropArgs& a) {
     PinholeCamera cam;
     cam.principalPoint = Vec2(0.5 * W, 0.5 * H);
     if (!a.principalPoint.empty()) {
-        const auto v = parseList(a.principalPoint, "--principal-point", 2);
+        const auto v = numbersOption(a.principalPoint, "--principal-point", 2, "x,y in pixels");
         cam.principalPoint = Vec2(v[0], v[1]);
     }
     std::string focalSource;
@@ -405,7 +407,7 @@ int runCrop(const CropArgs& a) {
         j["semi_axes"] = {rounded(o.semiMajor, 4), rounded(o.semiMinor, 4)};
         j["axis_angle_deg"] = rounded(o.angleRad / kDeg, 3);
         j["confidence"] = rounded(det.confidence, 3);
-        j["outline_source"] = detected ? (a.fit == "ellipse" ? "detected ellipse" : "detected circle")
+        j["outline_source"] = detected ? (ellipseFit(a.fit) ? "detected ellipse" : "detected circle")
                                        : (a.circle.empty() ? "--ellipse" : "--circle");
         if (detected)
             j["detection"] = Json{{"inlier_fraction", rounded(det.inlierFraction, 3)},

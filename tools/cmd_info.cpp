@@ -18,7 +18,7 @@ struct InfoArgs {
 int runInfo(const InfoArgs& a) {
     int rc = kExitOk;
     Json all = Json::array();
-    checkColorSpaceOption(a.in.colorSpace);
+    checkInputOptions(a.in);
     for (size_t k = 0; k < a.inputs.size(); ++k) {
         const std::string& path = a.inputs[k];
         ReadOptions ro{.colorSpace = a.in.colorSpace, .maxPixels = a.in.maxPixels, .keepChannels = true};

@@ -1,7 +1,6 @@
 // sphmap merge: bracketed 8-bit exposures → one linear HDR (Debevec & Malik weighting).
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
 #include "command.h"
 #include "sphmap/merge.h"
@@ -20,22 +19,17 @@ struct MergeArgs {
 int runMerge(const MergeArgs& a) {
     const std::string cmd = "merge";
     if (a.inputs.size() < 2) throw UsageError("give at least two brackets");
-    if (a.response != "srgb" && a.response != "calibrate")
-        throw UsageError("--response: expected srgb or calibrate, got '" + a.response + "'");
-    std::vector<double> given;
-    if (!a.times.empty()) {
-        std::stringstream ss(a.times);
-        std::string item;
-        while (std::getline(ss, item, ',')) {
-            char* end = nullptr;
-            const double t = std::strtod(item.c_str(), &end);
-            if (end == item.c_str() || *end != '\0' || !(t > 0) || !std::isfinite(t))
-                throw UsageError("--times: '" + item + "' is not a positive number of seconds");
-            given.push_back(t);
-        }
-        if (given.size() != a.inputs.size())
-            throw UsageError("--times: " + std::to_string(given.size()) + " times for " + std::to_string(a.inputs.size()) + " brackets");
-    }
+    const CameraResponse response = choiceOption<CameraResponse>(
+        a.response, "--response", "response", {{"srgb", CameraResponse::Srgb}, {"calibrate", CameraResponse::Calibrate}});
+    const std::vector<double> given =
+        a.times.empty() ? std::vector<double>{}
+                        : listOption(a.times, "--times",
+                                     {.allowed = "t1,t2,... exposure times in seconds, one per bracket (" +
+                                                 std::to_string(a.inputs.size()) + ")",
+                                      .minCount = a.inputs.size(),
+                                      .maxCount = a.inputs.size(),
+                                      .item = positiveItem,
+                                      .itemWhat = "a positive number of seconds"});
     std::vector<Image> brackets;
     std::vector<double> times;
     for (size_t i = 0; i < a.inputs.size(); ++i) {
@@ -51,7 +45,7 @@ int runMerge(const MergeArgs& a) {
         brackets.push_back(std::move(r->image));
     }
     MergeOptions mo;
-    mo.response = a.response == "calibrate" ? CameraResponse::Calibrate : CameraResponse::Srgb;
+    mo.response = response;
     mo.align = a.align;
     mo.reporter = makeReporter(cmd);
     const auto t0 = std::chrono::steady_clock::now();

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <numbers>
 #include <sstream>
 
 #include "sphmap/color.h"
@@ -77,11 +78,24 @@ void addInputOptions(CLI::App& app, InputOptions& o) {
                    "gamma2.2, rec709, or a space of the $OCIO config")
         ->default_str("auto");
     app.add_option("--bad-pixels", o.badPixels, "What to do with NaN/Inf input values: error, zero, fill (from finite neighbours)")
-        ->check(CLI::IsMember({"error", "zero", "fill"}))
         ->capture_default_str();
     app.add_option("--max-pixels", o.maxPixels, "Refuse inputs with more pixels than this (checked before reading)")
         ->check(CLI::Range(uint64_t(1), uint64_t(1) << 40))
         ->capture_default_str();
+}
+
+namespace {
+/// --bad-pixels: nullopt = error.
+std::optional<BadPixelPolicy> badPixelsOption(const std::string& value) {
+    return choiceOption<std::optional<BadPixelPolicy>>(
+        value, "--bad-pixels", "policy",
+        {{"error", std::nullopt}, {"zero", BadPixelPolicy::Zero}, {"fill", BadPixelPolicy::Fill}});
+}
+} // namespace
+
+void checkInputOptions(const InputOptions& options) {
+    checkColorSpaceOption(options.colorSpace);
+    badPixelsOption(options.badPixels);
 }
 
 void addOutputOptions(CLI::App& app, OutputOptions& o) {
@@ -114,7 +128,8 @@ static LoadedImage loadFaces(const std::vector<std::string>& paths, const InputO
 }
 
 LoadedImage loadInput(const std::string& path, const InputOptions& options, const std::string& command) {
-    checkColorSpaceOption(options.colorSpace);
+    checkInputOptions(options);
+    const std::optional<BadPixelPolicy> policy = badPixelsOption(options.badPixels);
     LoadedImage loaded;
     // Six face files named *_px.* ... *_nz.* are read as one cube.
     const std::string marker = "_px.";
@@ -133,23 +148,22 @@ LoadedImage loadInput(const std::string& path, const InputOptions& options, cons
         std::ostringstream msg;
         msg << bad.nan << " NaN and " << bad.inf << " Inf values, the first at pixel (" << bad.firstBadX << ", "
             << bad.firstBadY << ")";
-        if (options.badPixels == "error")
-            throw RuntimeError(msg.str() + "; --bad-pixels zero or fill would repair them (" + path + ")");
-        const auto policy = options.badPixels == "zero" ? BadPixelPolicy::Zero : BadPixelPolicy::Fill;
-        const size_t changed = fixBadPixels(loaded.image, policy);
+        if (!policy) throw RuntimeError(msg.str() + "; --bad-pixels zero or fill would repair them (" + path + ")");
+        const size_t changed = fixBadPixels(loaded.image, *policy);
         warn(command, msg.str() + ": " + std::to_string(changed) + " values " +
-                          (policy == BadPixelPolicy::Zero ? "set to 0" : "filled from finite neighbours") + " (" + path + ")");
+                          (*policy == BadPixelPolicy::Zero ? "set to 0" : "filled from finite neighbours") + " (" + path + ")");
     }
     if (bad.negative > 0)
         note(command, std::to_string(bad.negative) + " negative values in the input (kept) (" + path + ")");
     return loaded;
 }
 
-Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, const std::string& command) {
+Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, const std::string& command,
+                     const std::string& fromName) {
     const int w = loaded.image.width, h = loaded.image.height;
     Layout layout;
     if (!fromOption.empty()) {
-        layout = layoutOption(fromOption, "--from");
+        layout = layoutOption(fromOption, fromName);
     } else if (loaded.info.layoutAttribute) {
         layout = *loaded.info.layoutAttribute;
     } else if (auto g = guessLayoutFromSize(w, h)) {
@@ -158,7 +172,7 @@ Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, c
                           std::to_string(h) + " size (" + loaded.info.path + "); give --from to choose another");
     } else {
         throw UsageError("cannot tell the layout of a " + std::to_string(w) + "×" + std::to_string(h) +
-                         " image; give --from (one of " + layoutNameList() + ") (" + loaded.info.path + ")");
+                         " image; give " + fromName + " (one of " + layoutNameList() + ") (" + loaded.info.path + ")");
     }
     if (layout == Layout::CubeFaces && loaded.info.layoutAttribute != Layout::CubeFaces) layout = Layout::CubeStrip;
     if (Status s = checkLayoutSize(layout, w, h); !s) throw UsageError(s.message() + " (" + loaded.info.path + ")");
@@ -191,55 +205,126 @@ void writeOutput(const std::string& path, const Image& image, Layout layout, con
     if (Status s = writeImage(path, image, wo); !s) throw RuntimeError(s.message());
 }
 
-std::optional<glm::ivec2> parseSize(const std::string& text, Layout layout) {
-    int a = 0, b = 0;
-    char x = 0, extra = 0;
-    std::istringstream in(text);
-    if (std::sscanf(text.c_str(), "%d%c%d%c", &a, &x, &b, &extra) == 3 && (x == 'x' || x == 'X')) {
-        if (a < 1 || b < 1 || a > 65536 || b > 65536) return std::nullopt;
-        return glm::ivec2(a, b);
-    }
-    if (std::sscanf(text.c_str(), "%d%c", &a, &extra) == 1) {
-        if (a < 1 || a > 65536) return std::nullopt;
-        // N is the width for a latlong (N × N/2) and the natural size otherwise.
-        if (layout == Layout::LatLong) return glm::ivec2(a, std::max(1, a / 2));
-        return layoutSizeFor(layout, a);
+void unknownChoice(const std::string& option, const std::string& noun, const std::string& value, const std::string& allowed) {
+    throw UsageError(option + ": unknown " + noun + " '" + value + "' (allowed: " + allowed + ")");
+}
+
+void badValue(const std::string& option, const std::string& value, const std::string& why, const std::string& allowed) {
+    throw UsageError(option + ": bad value '" + value + "'" + (why.empty() ? "" : ": " + why) + " (allowed: " + allowed + ")");
+}
+
+Layout layoutOption(const std::string& value, const std::string& option) {
+    return choiceOption(value, option, "layout", parseLayout, layoutNameList());
+}
+
+Filter filterOption(const std::string& value, const std::string& option) {
+    return choiceOption(value, option, "filter", parseFilter, filterNameList());
+}
+
+std::optional<double> finiteItem(const std::string& item) {
+    try {
+        size_t used = 0;
+        const double v = std::stod(item, &used);
+        if (used == item.size() && std::isfinite(v)) return v;
+    } catch (const std::exception&) {
     }
     return std::nullopt;
 }
 
-std::optional<glm::dvec3> parseTriple(const std::string& text) {
-    double v[3];
-    char extra = 0;
-    if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &extra) != 3) return std::nullopt;
-    for (double d : v)
-        if (!std::isfinite(d)) return std::nullopt;
+std::optional<double> positiveItem(const std::string& item) {
+    const auto v = finiteItem(item);
+    if (v && *v > 0) return v;
+    return std::nullopt;
+}
+
+std::optional<double> angleDegItem(const std::string& item) {
+    std::string text = item;
+    double scale = 1.0;
+    for (const auto& [suffix, s] : {std::pair<std::string, double>{"deg", 1.0}, {"°", 1.0}, {"rad", 180.0 / std::numbers::pi}})
+        if (text.size() > suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0) {
+            text.resize(text.size() - suffix.size());
+            scale = s;
+            break;
+        }
+    const auto v = finiteItem(text);
+    if (!v) return std::nullopt;
+    const double deg = *v * scale;
+    if (deg > 0 && deg <= 180) return deg;
+    return std::nullopt;
+}
+
+namespace {
+std::string trimmed(const std::string& s) {
+    const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+std::string countText(size_t n) { return std::to_string(n) + (n == 1 ? " value" : " values"); }
+} // namespace
+
+std::vector<double> listOption(const std::string& value, const std::string& option, const ListSpec& spec) {
+    const auto& parse = spec.item ? spec.item : finiteItem;  // an empty one: plain numbers
+    std::vector<std::string> items;
+    size_t start = 0;
+    while (true) {
+        const size_t end = value.find_first_of(spec.separators, start);
+        items.push_back(trimmed(value.substr(start, end == std::string::npos ? std::string::npos : end - start)));
+        if (end == std::string::npos) break;
+        start = end + 1;
+    }
+    std::vector<double> out;
+    for (size_t i = 0; i < items.size(); ++i) {
+        if (items[i].empty())
+            badValue(option, value, items.size() == 1 ? "empty" : "item " + std::to_string(i + 1) + " is empty", spec.allowed);
+        const auto v = parse(items[i]);
+        if (!v) badValue(option, value, "'" + items[i] + "' is not " + spec.itemWhat, spec.allowed);
+        out.push_back(*v);
+    }
+    if (out.size() < spec.minCount || out.size() > spec.maxCount) {
+        const std::string want = spec.minCount == spec.maxCount ? std::to_string(spec.minCount)
+                                 : spec.maxCount == spec.minCount + 1
+                                     ? std::to_string(spec.minCount) + " or " + std::to_string(spec.maxCount)
+                                     : std::to_string(spec.minCount) + " to " + std::to_string(spec.maxCount);
+        badValue(option, value, countText(out.size()) + ", not " + want, spec.allowed);
+    }
+    return out;
+}
+
+glm::dvec3 yawPitchRollOption(const std::string& value, const std::string& option) {
+    const auto v = listOption(value, option, {.allowed = "yaw,pitch,roll in degrees", .minCount = 3, .maxCount = 3});
     return glm::dvec3(v[0], v[1], v[2]);
 }
 
 Mat3 rotationOption(const std::string& value, const std::string& option) {
     if (value.empty()) return Mat3(1.0);
-    const auto r = parseTriple(value);
-    if (!r) throw UsageError(option + ": expected yaw,pitch,roll in degrees, got '" + value + "'");
-    return rotationFromYawPitchRoll(r->x, r->y, r->z);
+    const glm::dvec3 r = yawPitchRollOption(value, option);
+    return rotationFromYawPitchRoll(r.x, r.y, r.z);
 }
 
 std::optional<glm::ivec2> sizeOption(const std::string& value, Layout to, const std::string& option) {
     if (value.empty()) return std::nullopt;
-    const auto size = parseSize(value, to);
-    if (!size) throw UsageError(option + ": expected N or WxH with 1 ≤ N ≤ 65536, got '" + value + "'");
-    if (Status s = checkLayoutSize(to, size->x, size->y); !s) throw UsageError(option + ": " + s.message());
+    const std::string allowed = "N or WxH, whole numbers from 1 to 65536";
+    const auto v = listOption(value, option,
+                              {.allowed = allowed,
+                               .minCount = 1,
+                               .maxCount = 2,
+                               .separators = "xX",
+                               .item = [](const std::string& item) -> std::optional<double> {
+                                   const auto n = finiteItem(item);
+                                   if (n && *n >= 1 && *n <= 65536 && *n == std::floor(*n)) return n;
+                                   return std::nullopt;
+                               },
+                               .itemWhat = "a whole number from 1 to 65536"});
+    glm::ivec2 size;
+    if (v.size() == 2) {
+        size = glm::ivec2(int(v[0]), int(v[1]));
+    } else {
+        // N is the width for a latlong (N × N/2) and the natural size otherwise.
+        const int n = int(v[0]);
+        size = to == Layout::LatLong ? glm::ivec2(n, std::max(1, n / 2)) : layoutSizeFor(to, n);
+    }
+    if (Status s = checkLayoutSize(to, size.x, size.y); !s)
+        badValue(option, value, s.message(), allowed + ", fitting the " + std::string(layoutName(to)) + " layout");
     return size;
-}
-
-Layout layoutOption(const std::string& value, const std::string& option) {
-    if (auto l = parseLayout(value)) return *l;
-    throw UsageError(option + ": unknown layout '" + value + "' (allowed: " + layoutNameList() + ")");
-}
-
-Filter filterOption(const std::string& value, const std::string& option) {
-    if (auto f = parseFilter(value)) return *f;
-    throw UsageError(option + ": unknown filter '" + value + "' (allowed: " + filterNameList() + ")");
 }
 
 Reporter makeReporter(const std::string& command) {

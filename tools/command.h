@@ -54,6 +54,8 @@ struct InputOptions {
     uint64_t maxPixels = uint64_t(1) << 28;  ///< --max-pixels
 };
 void addInputOptions(CLI::App& app, InputOptions& options);
+/// Checks --colorspace and --bad-pixels (UsageError naming the option); loadInput does it too.
+void checkInputOptions(const InputOptions& options);
 
 /// Options shared by the commands that write a map.
 struct OutputOptions {
@@ -72,28 +74,79 @@ void checkColorSpaceOption(const std::string& space);
 /// Throws RuntimeError (unreadable) or UsageError (bad option).
 LoadedImage loadInput(const std::string& path, const InputOptions& options, const std::string& command);
 
-/// Decides the layout of a loaded image: `--from` if given (checked against the size), else
-/// the file's attribute, else the aspect ratio (saying so on stderr). Throws on failure.
-Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, const std::string& command);
+/// Decides the layout of a loaded image: `--from` (or the option named `fromName`) if given
+/// (checked against the size), else the file's attribute, else the aspect ratio (saying so on
+/// stderr). Throws on failure.
+Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, const std::string& command,
+                     const std::string& fromName = "--from");
 
 /// Writes an output (refusing to overwrite an input path) and reports clamping on stderr.
 /// Layout CubeFaces writes six files. Throws RuntimeError on failure.
 void writeOutput(const std::string& path, const Image& image, Layout layout, const OutputOptions& options,
                  const std::vector<std::string>& inputs, const std::string& command);
 
-/// Parses "N" or "WxH" (for `layout`, N means the layout's natural size for resolution N).
-std::optional<glm::ivec2> parseSize(const std::string& text, Layout layout);
-/// Parses "yaw,pitch,roll" in degrees.
-std::optional<glm::dvec3> parseTriple(const std::string& text);
-/// `--rotate`-style option: "yaw,pitch,roll" degrees → rotation (identity when empty); throws
-/// UsageError naming the option.
-Mat3 rotationOption(const std::string& value, const std::string& option);
-/// `--size` option for layout `to`: empty when not given; throws UsageError when malformed or
-/// not fitting the layout.
-std::optional<glm::ivec2> sizeOption(const std::string& value, Layout to, const std::string& option);
+// ---- Enum and list options: one check for each kind, one message shape naming the option,
+// the value and what is allowed (UsageError, exit code 2):
+//   "--to: unknown layout 'hexagon' (allowed: sphere, latlong, ...)"
+//   "--times: bad value '0.1,x': 'x' is not a positive number (allowed: t1,t2,... ...)"
+
+/// Throws the UsageError of a name outside an option's set.
+[[noreturn]] void unknownChoice(const std::string& option, const std::string& noun, const std::string& value,
+                                const std::string& allowed);
+/// Throws the UsageError of a value an option cannot take; `why` may be empty.
+[[noreturn]] void badValue(const std::string& option, const std::string& value, const std::string& why,
+                           const std::string& allowed);
+
+/// An enum option given as a table of names: the value of the name, or unknownChoice.
+template <class T>
+T choiceOption(const std::string& value, const std::string& option, const std::string& noun,
+               const std::vector<std::pair<std::string, T>>& choices) {
+    std::string allowed;
+    for (const auto& [name, v] : choices) {
+        if (name == value) return v;
+        allowed += (allowed.empty() ? "" : ", ") + name;
+    }
+    unknownChoice(option, noun, value, allowed);
+}
+/// An enum option whose names a parse function knows (parseLayout, parseFilter...).
+template <class Parse>
+auto choiceOption(const std::string& value, const std::string& option, const std::string& noun, Parse parse,
+                  const std::string& allowed) {
+    auto v = parse(value);
+    if (!v) unknownChoice(option, noun, value, allowed);
+    return *v;
+}
 /// Parses a layout name or throws UsageError naming the option and listing the allowed values.
 Layout layoutOption(const std::string& value, const std::string& option);
 Filter filterOption(const std::string& value, const std::string& option);
+
+/// Item parsers for ListSpec::item.
+std::optional<double> finiteItem(const std::string& item);
+std::optional<double> positiveItem(const std::string& item);
+/// "8", "8deg", "8°" or "0.14rad" → degrees in (0, 180].
+std::optional<double> angleDegItem(const std::string& item);
+
+/// How listOption reads one option's value.
+struct ListSpec {
+    std::string allowed;          ///< what the option takes, for the message ("yaw,pitch,roll in degrees")
+    size_t minCount = 1;          ///< fewest items
+    size_t maxCount = 1u << 20;   ///< most items
+    std::string separators = ",";
+    /// One item (spaces trimmed) → its value, or empty when it is not valid.
+    std::function<std::optional<double>(const std::string&)> item = finiteItem;
+    std::string itemWhat = "a number";  ///< what an item must be ("a positive number")
+};
+/// List options: "a,b,c" (or "WxH") → the values, or badValue saying which item is wrong or
+/// how many there should be.
+std::vector<double> listOption(const std::string& value, const std::string& option, const ListSpec& spec);
+
+/// `--rotate`-style option: "yaw,pitch,roll" degrees (identity when empty).
+Mat3 rotationOption(const std::string& value, const std::string& option);
+/// The same as three numbers.
+glm::dvec3 yawPitchRollOption(const std::string& value, const std::string& option);
+/// `--size` option for layout `to`: "N" (the layout's natural size for resolution N; the width
+/// of a latlong) or "WxH"; empty when not given; badValue when malformed or not fitting `to`.
+std::optional<glm::ivec2> sizeOption(const std::string& value, Layout to, const std::string& option);
 
 /// A Reporter that prints warnings to stderr (prefixed "sphmap CMD: warning: ") and draws a
 /// progress bar for operations longer than a second, unless --quiet.
