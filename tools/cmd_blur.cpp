@@ -178,7 +178,8 @@ std::function<int()> setupBlur(CLI::App& app) {
     app.add_option("--ggx", a->ggx, "GGX lobe of roughness α in (0, 1] (view along the normal)");
     app.add_flag("--irradiance", a->irradiance, "Clamped-cosine lobe: the diffuse irradiance map");
     app.add_option("--image-sigma", a->imageSigma,
-                   "The lecture's method: a 2-D Gaussian of σ pixels on the image (approximate: ignores the projection)");
+                   "The lecture's method: a 2-D Gaussian of σ pixels on the output image (approximate: ignores the "
+                   "projection); another input layout is converted to --to first, then blurred");
     app.add_option("--levels", a->levels, "A chain of N GGX levels, sharp to rough: α = (level/(N−1))² (cmgen's schedule)");
     app.add_option("--sigmas", a->sigmas, "A chain of Gaussian levels with these σ in degrees: 1,2,4,8");
     app.add_option("--method", a->method,

@@ -611,20 +611,32 @@ Result<Image> blurFromWork(const Image& work, double prefilterVariance, const Ke
     return out;
 }
 
+/// The lecture's method blurs the image it shows: the map in the output layout (a sphere map).
+/// So a source in another layout or size is converted first (area filter) and that image is
+/// blurred; blurring the source's pixels and converting after would blur a latlong's stretched
+/// polar rows by a fraction of the angle its equator gets, and is not what the lecture computes.
 Result<Image> blurImageMethod(const Image& src, const Projection& srcProj, const Kernel& kernel, const Projection& dstProj,
                               const BlurOptions& options, BlurStats* stats) {
-    const double sigmaPx = options.imageSigmaPx > 0 ? options.imageSigmaPx : kernel.coreSigma() * pixelsPerRadianAtCentre(srcProj);
-    auto blurred = blurImageSpace(src, srcProj, sigmaPx);
+    Image converted;
+    const Image* image = &src;
+    if (!sameGeometry(srcProj, dstProj)) {
+        ResampleOptions ro;
+        ro.filter = Filter::Area;
+        ro.threads = options.threads;
+        ro.reporter = options.reporter;
+        auto r = resample(src, srcProj, dstProj, ro);
+        if (!r) return r;
+        converted = std::move(*r);
+        image = &converted;
+    }
+    const double sigmaPx = options.imageSigmaPx > 0 ? options.imageSigmaPx : kernel.coreSigma() * pixelsPerRadianAtCentre(dstProj);
+    auto blurred = blurImageSpace(*image, dstProj, sigmaPx);
     if (!blurred) return blurred;
     if (stats) {
         *stats = BlurStats{};
         stats->tier = "image";
     }
-    if (sameGeometry(srcProj, dstProj)) return blurred;
-    ResampleOptions ro;
-    ro.filter = Filter::Bilinear;
-    ro.threads = options.threads;
-    return resample(*blurred, srcProj, dstProj, ro);
+    return blurred;
 }
 
 } // namespace

@@ -23,7 +23,7 @@
 namespace sphmap {
 
 /// Auto: the cheapest tier whose measured error is below BlurOptions::maxError. Exact: the
-/// reference. Fast: a fixed cheap tier. Image: the lecture's 2-D Gaussian on the image
+/// reference. Fast: a fixed cheap tier. Image: the lecture's 2-D Gaussian on the output image
 /// (approximate: it ignores the projection's distortion and seams).
 enum class BlurMethod { Auto, Exact, Fast, Image };
 
@@ -51,8 +51,10 @@ struct BlurOptions {
     double tail = 0.0;
     /// Overrides the tier's working density (texels per σ) when > 0 (benchmarks, tests).
     double texelsPerSigma = 0.0;
-    /// Method Image only: the Gaussian's σ in pixels of the source image. 0 = from the kernel's
-    /// core σ at the image centre (pixels per radian there).
+    /// Method Image only: the Gaussian's σ in pixels of the image blurred, which is the output
+    /// (a source in another layout or size is converted to it first, as the lecture blurs the
+    /// sphere map it shows). 0 = from the kernel's core σ at that image's centre (pixels per
+    /// radian there).
     double imageSigmaPx = 0.0;
     int threads = 0;
     Reporter reporter;
