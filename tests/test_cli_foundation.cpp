@@ -2,8 +2,10 @@
 // exit code 2 and a message naming the option; runtime failures exit 1; outputs whole or absent.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 
 #include <nlohmann/json.hpp>
@@ -395,6 +397,41 @@ TEST(CliJson, PathsWithQuotesAndBackslashesGiveValidJson) {
     EXPECT_EQ(crop["outline_source"], "--circle");
     EXPECT_EQ(crop["radius"], 14.0);
     EXPECT_TRUE(crop["candidates"].is_array() && crop["candidates"].empty()) << crop;
+}
+
+TEST(CliProgress, PipesGetPlainLinesTerminalsTheBar) {
+    // The progress bar is redrawn in place with carriage returns: only for a terminal. With
+    // stderr in a pipe or a log (test::run reads it through a pipe), a plain line at most every
+    // 5 s and one at the end. The job: a 4096² sphere map with the area filter on one thread
+    // (2.6 s of resampling here, which drew the bar 41 times into the pipe).
+    const std::string dir = test::scratch("cli_progress");
+    const std::string args = "convert " + env() + " -o " + dir + "/p.jpg --to sphere --size 4096 --threads 1";
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = test::sphmap(args);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output.substr(0, 2000);
+    EXPECT_FALSE(std::regex_search(r.output, std::regex("\\[[# ]{30}\\]"))) << r.output.substr(0, 2000);
+    const std::regex line("(^|\n)sphmap convert: resample \\d+ % \\(\\d+ s\\)\n");
+    const auto lines = size_t(std::distance(std::sregex_iterator(r.output.begin(), r.output.end(), line), std::sregex_iterator()));
+    std::smatch took;
+    ASSERT_TRUE(std::regex_search(r.output, took, std::regex("area, ([0-9.]+) s"))) << r.output;
+    const double resampleSeconds = std::stod(took[1]);
+    std::printf("progress into a pipe: %zu lines for %.1f s of resampling (%.1f s in all)\n", lines, resampleSeconds, seconds);
+    EXPECT_LE(double(lines), 1 + resampleSeconds / 5.0) << r.output;
+    if (resampleSeconds >= 1.2) EXPECT_GE(lines, 1u) << "the end line of work over a second\n" << r.output;
+
+    // A terminal (script(1) gives the command a pseudo-terminal) still gets the bar.
+    if (test::run("command -v script").exitCode != 0) {
+        std::printf("script(1) not found: the terminal half is not checked\n");
+        return;
+    }
+    const auto tty = test::run("script -qec \"" + std::string(SPHMAP_BIN) + " " + args + "\" /dev/null");
+    ASSERT_EQ(tty.exitCode, 0) << tty.output;
+    if (resampleSeconds >= 1.2) {
+        EXPECT_NE(tty.output.find('\r'), std::string::npos);
+        EXPECT_TRUE(std::regex_search(tty.output, std::regex("resample \\[[# ]{30}\\] \\d+%"))) << tty.output.substr(0, 2000);
+    }
 }
 
 TEST(CliHelp, EveryCommandHasHelpWithExamples) {

@@ -10,6 +10,8 @@
 #include <numbers>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "sphmap/color.h"
 #include "sphmap/image.h"
 
@@ -333,24 +335,40 @@ Reporter makeReporter(const std::string& command) {
     if (globals().quiet) return r;
     struct State {
         std::mutex mutex;
-        std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+        std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), lastLine = start;
         std::string label;
         int lastPercent = -1;
-        bool drawn = false;
+        bool drawn = false;  ///< a bar (terminal) or a line (pipe, log) was written for this label
     };
     auto state = std::make_shared<State>();
-    r.progress = [state, command](const std::string& label, double fraction) {
+    // A bar redrawn in place only on a terminal; a pipe or a log gets plain lines, at most one
+    // every kLineSeconds and one at the end (none for work under a second).
+    const bool terminal = isatty(STDERR_FILENO) == 1;
+    constexpr double kLineSeconds = 5.0;
+    r.progress = [state, command, terminal](const std::string& label, double fraction) {
         std::lock_guard<std::mutex> lock(state->mutex);
         const auto now = std::chrono::steady_clock::now();
         if (label != state->label) {
-            if (state->drawn) std::cerr << "\n";
+            if (state->drawn && terminal) std::cerr << "\n";
             state->label = label;
-            state->start = now;
+            state->start = state->lastLine = now;
             state->lastPercent = -1;
             state->drawn = false;
         }
         const double elapsed = std::chrono::duration<double>(now - state->start).count();
         const int percent = int(std::clamp(fraction, 0.0, 1.0) * 100.0);
+        const bool done = percent >= 100;
+        if (!terminal) {
+            const bool due = std::chrono::duration<double>(now - state->lastLine).count() >= kLineSeconds;
+            if (done ? (state->drawn || elapsed >= 1.0) : due) {
+                std::cerr << "sphmap " << command << ": " << label << " " << percent << " % (" << int(elapsed) << " s)\n";
+                std::cerr.flush();
+                state->lastLine = now;
+                state->drawn = true;
+            }
+            if (done) state->label.clear();
+            return;
+        }
         if (elapsed < 1.0 && !state->drawn) return;  // only work longer than a second gets a bar
         if (percent == state->lastPercent) return;
         state->lastPercent = percent;
@@ -358,7 +376,7 @@ Reporter makeReporter(const std::string& command) {
         std::cerr << "\rsphmap " << command << ": " << label << " [" << std::string(size_t(filled), '#')
                   << std::string(size_t(width - filled), ' ') << "] " << percent << "% " << int(elapsed) << " s";
         state->drawn = true;
-        if (percent >= 100) {
+        if (done) {
             std::cerr << "\n";
             state->drawn = false;
             state->label.clear();

@@ -148,8 +148,9 @@ glm::dvec3 yawPitchRollOption(const std::string& value, const std::string& optio
 /// of a latlong) or "WxH"; empty when not given; badValue when malformed or not fitting `to`.
 std::optional<glm::ivec2> sizeOption(const std::string& value, Layout to, const std::string& option);
 
-/// A Reporter that prints warnings to stderr (prefixed "sphmap CMD: warning: ") and draws a
-/// progress bar for operations longer than a second, unless --quiet.
+/// A Reporter that prints warnings to stderr (prefixed "sphmap CMD: warning: ") and, unless
+/// --quiet, progress of operations longer than a second: a bar redrawn in place when stderr is
+/// a terminal, else (a pipe, a log) a plain line at most every 5 s and one at the end.
 Reporter makeReporter(const std::string& command);
 
 /// JSON output (--json): nlohmann's, keys in the order they were added.
