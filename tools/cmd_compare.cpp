@@ -14,17 +14,21 @@ struct CompareArgs {
     InputOptions in;
 };
 
-void printRegionJson(const char* name, const RegionError& r, bool last) {
-    std::printf("  \"%s\": {\"rel_rmse\": %.6g, \"flux_a\": %.9g, \"flux_b\": %.9g, \"flux_error\": %.6g, \"max_abs\": %.6g, "
-                "\"p99_abs\": %.6g, \"psnr_db\": %.4f, \"solid_angle_sr\": %.6f, \"samples\": %zu}%s\n",
-                name, r.relRmse, r.fluxA, r.fluxB, r.fluxError, r.maxAbs, r.p99Abs, r.psnr, r.solidAngle, r.texels, last ? "" : ",");
+Json regionJson(const RegionError& r) {
+    return Json{{"rel_rmse", r.relRmse}, {"flux_a", r.fluxA},     {"flux_b", r.fluxB},
+                {"flux_error", r.fluxError}, {"max_abs", r.maxAbs}, {"p99_abs", r.p99Abs},
+                {"psnr_db", r.psnr},         {"solid_angle_sr", r.solidAngle}, {"samples", r.texels}};
 }
 
 int runCompare(const CompareArgs& a) {
     const std::string cmd = "compare";
+    // Bad names are refused before reading.
+    if (!a.fromA.empty()) layoutOption(a.fromA, "--from-a");
+    if (!a.fromB.empty()) layoutOption(a.fromB, "--from-b");
+    checkInputOptions(a.in);
     LoadedImage la = loadInput(a.a, a.in, cmd);
     LoadedImage lb = loadInput(a.b, a.in, cmd);
-    const Layout layA = resolveLayout(la, a.fromA, cmd), layB = resolveLayout(lb, a.fromB, cmd);
+    const Layout layA = resolveLayout(la, a.fromA, cmd, "--from-a"), layB = resolveLayout(lb, a.fromB, cmd, "--from-b");
     auto pa = makeProjection(layA, la.image.width, la.image.height);
     auto pb = makeProjection(layB, lb.image.width, lb.image.height);
     if (!pa) throw UsageError(pa.message());
@@ -34,12 +38,13 @@ int runCompare(const CompareArgs& a) {
     co.threads = globals().threads;
     const CompareResult r = compareMaps(la.image, **pa, lb.image, **pb, co);
     if (a.json) {
-        std::printf("{\n  \"a\": \"%s\", \"b\": \"%s\", \"layout_a\": \"%s\", \"layout_b\": \"%s\",\n", a.a.c_str(), a.b.c_str(),
-                    std::string(layoutName(layA)).c_str(), std::string(layoutName(layB)).c_str());
-        printRegionJson("all", r.all, false);
-        printRegionJson("front", r.front, false);
-        printRegionJson("rim", r.rim, true);
-        std::printf("}\n");
+        printJson(Json{{"a", a.a},
+                       {"b", a.b},
+                       {"layout_a", std::string(layoutName(layA))},
+                       {"layout_b", std::string(layoutName(layB))},
+                       {"all", regionJson(r.all)},
+                       {"front", regionJson(r.front)},
+                       {"rim", regionJson(r.rim)}});
         return kExitOk;
     }
     std::printf("a: %s (%s %d×%d)\nb: %s (%s %d×%d, the reference)\n", a.a.c_str(), std::string(layoutName(layA)).c_str(),
