@@ -1,7 +1,7 @@
 // A perfect mirror sphere (radius 1) inside a direction-encoding sky: the sky's colour in
 // direction d (POV-Ray's left-handed frame, y up) is rgb = 0.5 + 0.45·d, so each pixel of the
 // render holds the direction its ray ends in and the crop error comes out in degrees.
-// Same camera as ../../../shared/data/renders/mirror_ball.pov (pinhole at <0,0,-DIST>).
+// Same camera as mirror_ball.pov, beside this file (pinhole at <0,0,-DIST>).
 // Render: povray +Idirection_ball.pov +Oout.exr +FE +W512 +H512 +AM2 +A0.0 +R4 -D
 //         Declare=FOV=30 Declare=DIST=5 [Declare=LX=.. Declare=LY=.. to look beside the ball]
 // Decode in the project's frame (right-handed, camera at +z): d = ((r−.5)/.45, (g−.5)/.45, −(b−.5)/.45).

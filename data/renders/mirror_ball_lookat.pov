@@ -1,4 +1,4 @@
-// ../../../shared/data/renders/mirror_ball.pov with look_at <LX, LY, 0> (camera beside the ball) and the
+// mirror_ball.pov (beside this file) with look_at <LX, LY, 0> (camera beside the ball) and the
 // camera turned YAW degrees about the ball (+y). venice_offaxis_fov50.jpg: env.hdr =
 // polyhaven_venice.hdr, FOV=50 DIST=6 LX=1.0 LY=-0.6; venice_view{0,90}_fov30.jpg: FOV=30 DIST=5
 // YAW=0 / 90 / 150; venice_yaw60_elev30_fov30.jpg: FOV=30 DIST=5 YAW=60 ELEV=30 (the camera ELEV degrees
