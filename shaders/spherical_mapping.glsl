@@ -1,5 +1,6 @@
-// The sphere map (DESIGN §2), shared by the lecture and the corrected shaders. Its C++ twin is
-// sphmap::makeProjection(Layout::Sphere, n, n); a test holds the two equal.
+// The sphere map (docs/design.md, layouts and texel centres), shared by the lecture and the
+// corrected shaders. Its C++ twin is sphmap::makeProjection(Layout::Sphere, n, n); a test holds
+// the two equal.
 //
 // View axis +z: for a unit direction r, m = 2·sqrt(rx² + ry² + (rz + 1)²), s = rx/m + 0.5,
 // t = ry/m + 0.5, t up. The viewer uploads the image bottom row first, so texture t = 0 is the

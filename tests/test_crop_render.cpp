@@ -87,8 +87,8 @@ DirErrors latlongDirectionErrors(const Image& render, const MirrorBallPhoto& bal
             const float* v = out->at(x, y);
             if (out->channels == 4 && v[3] < 1.0f) continue;
             err.push_back(angleBetween(pov.decode(v), d) / kDeg);
-            // DESIGN.md §4: the orthographic model is off by about ρ·β, ρ = sin(θ/2) the
-            // normalised image radius where direction θ appears.
+            // docs/design.md, mirror-ball geometry: the orthographic model is off by about
+            // ρ·β, ρ = sin(θ/2) the normalised image radius where direction θ appears.
             predicted.push_back(std::sin(0.5 * theta) * beta / kDeg);
         }
     DirErrors e;
@@ -229,8 +229,8 @@ TEST(CropRender, LatlongDirectionErrorsPerspectiveVsOrthographic) {
     // Targets of the issue.
     EXPECT_LT(e.medianDeg, 0.1);
     EXPECT_LT(e.p95Deg, 0.3);
-    // The orthographic model is worse by about what DESIGN.md predicts (ρ·β; the ratio measured
-    // in test_mirror_ball is 0.8–0.97 at k = 5).
+    // The orthographic model is worse by about what docs/design.md (mirror-ball geometry)
+    // predicts (ρ·β; the ratio measured in test_mirror_ball is 0.8–0.97 at k = 5).
     EXPECT_GT(eo.medianDeg, 10 * e.medianDeg);
     EXPECT_GT(eo.medianDeg / eo.predictedMedianDeg, 0.6);
     EXPECT_LT(eo.medianDeg / eo.predictedMedianDeg, 1.2);

@@ -110,7 +110,7 @@ TEST(Kernel, EquivalentGaussianHasTheSameMeanCosine) {
 }
 
 TEST(Kernel, ConversionRulesOfThumb) {
-    // DESIGN §6: Phong cosⁿ ≈ vMF κ = n, Blinn n ≈ 4× Phong. By mean cosine the exact
+    // docs/design.md, blur: Phong cosⁿ ≈ vMF κ = n, Blinn n ≈ 4× Phong. By mean cosine the exact
     // equivalents are κ = n + 2 (Phong) and n/4 + 1 (Blinn) for large n (coth κ = 1 to 1e-17);
     // by the curvature at the peak, n and n/4 exactly.
     for (double n : {50.0, 200.0, 1000.0}) {
@@ -138,15 +138,18 @@ TEST(Kernel, CoreKappaIsTheCurvatureAtThePeak) {
 TEST(Kernel, GgxCoreAndTail) {
     for (double alpha : {0.05, 0.1, 0.2}) {
         const auto k = makeGgxKernel(alpha);
-        // The core's σ is α/√(1 − α²) (not DESIGN's √2·α, which is Beckmann's): within 1e-12.
+        // The core's σ is α/√(1 − α²) (not docs/design.md's √2·α, which is Beckmann's): within
+        // 1e-12.
         EXPECT_NEAR(k->coreSigma(), alpha / std::sqrt(1.0 - alpha * alpha), 1e-12);
-        // DESIGN §6: with σ = √2·α, 18 % of the mass lies beyond 3σ (fat tail). Closed form:
-        // 1 − sin²θh/(α²cos²θh + sin²θh) at θh = 1.5·√2·α; small-angle limit 1/5.5 = 0.182.
+        // docs/design.md, blur: with σ = √2·α, 18 % of the mass lies beyond 3σ (fat tail).
+        // Closed form: 1 − sin²θh/(α²cos²θh + sin²θh) at θh = 1.5·√2·α; small-angle limit
+        // 1/5.5 = 0.182.
         const double theta = 3.0 * std::sqrt(2.0) * alpha;
         const double outside = 1.0 - numericEnergy(*k, theta, [](double) { return 1.0; }) / k->energy();
         const double th = 0.5 * theta, sh2 = std::sin(th) * std::sin(th), ch2 = 1.0 - sh2;
         EXPECT_NEAR(outside, 1.0 - sh2 / (alpha * alpha * ch2 + sh2), 1e-6);  // quadrature error
-        // The α² terms lower it as α grows (0.164 at α = 0.2): DESIGN's 18 % holds for α ≤ 0.1.
+        // The α² terms lower it as α grows (0.164 at α = 0.2): docs/design.md's 18 % holds for
+        // α ≤ 0.1.
         if (alpha <= 0.1) EXPECT_NEAR(outside, 0.18, 0.01);
     }
 }

@@ -1,6 +1,6 @@
 // The mirror-ball photo projection against its own geometry: round trips, the law of
 // reflection, the blind cone, the silhouette ellipse, the fixed point's failure for close-ups,
-// solid angles, and the orthographic model's error (DESIGN.md §4).
+// solid angles, and the orthographic model's error (docs/design.md, mirror-ball geometry).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -193,8 +193,8 @@ TEST(MirrorBall, ObeysTheLawOfReflection) {
 }
 
 TEST(MirrorBall, SilhouetteIsTheConesEllipse) {
-    // The off-axis example of DESIGN.md §4: f = 8333 px, β = 2.87°, 10° off axis → the
-    // ellipse's centre is 3.8 px from the image of the sphere's centre.
+    // The off-axis example of docs/design.md, mirror-ball geometry: f = 8333 px, β = 2.87°, 10°
+    // off axis → the ellipse's centre is 3.8 px from the image of the sphere's centre.
     PinholeCamera cam{8333, Vec2(4000, 3000)};
     const double a = 10 * kDeg;
     const BallCone cone{Vec3(std::sin(a), 0, -std::cos(a)), 2.87 * kDeg};
@@ -238,7 +238,8 @@ TEST(MirrorBall, FixedPointFailsForCloseUpsBracketedRootDoesNot) {
         const Vec2 r = d - 2 * glm::dot(d, n) * n;
         return std::atan2(r.y, r.x);
     };
-    // Far ball: the fixed point converges (DESIGN.md: ~3 iterations to 1e-5° at k = 20).
+    // Far ball: the fixed point converges (docs/design.md, mirror-ball geometry: ~3 iterations
+    // to 1e-5° at k = 20).
     for (double thetaDeg = 5; thetaDeg < 175; thetaDeg += 5) {
         const double th = thetaDeg * kDeg;
         const auto a = mirrorNormalAngle(20, th);
@@ -249,7 +250,7 @@ TEST(MirrorBall, FixedPointFailsForCloseUpsBracketedRootDoesNot) {
     // Close-ups: the bracketed root satisfies the law of reflection everywhere outside the
     // blind cone. The fixed point slows down as k falls: with 6 iterations (enough for 1e-5° at
     // k = 5) it is off by more than 0.1° at k = 2, and at k = 1.5 it is still degrees off after
-    // 50. (DESIGN.md says it diverges at k ≈ 2; in this form it converges, slowly — measured
+    // 50. (docs/design.md says it diverges at k ≈ 2; in this form it converges, slowly — measured
     // worst errors 0.13° after 6 iterations at k = 2, 4.6° after 50 at k = 1.5.)
     for (double k : {2.0, 1.5}) {
         const double beta = std::asin(1 / k);
@@ -301,7 +302,8 @@ TEST(MirrorBall, OrthographicIsTheFarLimitAndOffByAboutRhoBeta) {
     EXPECT_LT(worst, 1.05e-5);
 
     // At k = 5 (β = 11.5°), the orthographic error at normalised image radius ρ is about ρ·β
-    // (DESIGN.md §4); measured ratio error / (ρ·β) stays within [0.5, 1.5] for ρ in [0.2, 0.95].
+    // (docs/design.md, mirror-ball geometry); measured ratio error / (ρ·β) stays within
+    // [0.5, 1.5] for ρ in [0.2, 0.95].
     const auto near = makeBall(5, 0, 1024, 40);
     const BallOutline& on = near.outline();
     const auto orthoNear = MirrorBallPhoto::orthographic(1024, 1024, on.center, on.semiMajor);

@@ -185,7 +185,7 @@ INSTANTIATE_TEST_SUITE_P(AllLayouts, ProjectionTest,
                              return s;
                          });
 
-// The conventions of DESIGN.md §2, checked at named directions.
+// The conventions of docs/design.md (layouts and texel centres), checked at named directions.
 TEST(Conventions, SphereMap) {
     auto p = make(Layout::Sphere, 100);
     const auto at = [&](Vec3 d) { return *p->dirToPixel(d); };

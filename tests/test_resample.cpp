@@ -72,9 +72,9 @@ TEST(Resample, WhiteFurnaceEveryPairAndFilter) {
 }
 
 // Latlong 2048×1024 → sphere map 1024² with `area`, against the texel-averaged analytic sphere
-// map. Tolerance 1e-3 from the foundation issue; DESIGN.md §7 measured 2.6e-3 for a 4×4 area
-// filter on a different environment, this one is smoother per texel (sharpness ≤ 2000, σ ≥ 1.3°
-// = 6 texels).
+// map. Tolerance 1e-3 from the foundation issue; docs/design.md (error budgets) measured 2.6e-3
+// for a 4×4 area filter on a different environment, this one is smoother per texel (sharpness
+// ≤ 2000, σ ≥ 1.3° = 6 texels).
 TEST(Resample, AnalyticLatLongToSphereArea) {
     const AnalyticEnvironment env = testEnvironment();
     auto src = make(Layout::LatLong, 2048, 1024);
@@ -251,8 +251,9 @@ TEST(Resample, AreaFilterAntiAliases) {
 }
 
 // Against OpenEXR's own sample maps: our latlong → cube reproduces OpenEXR's cube of the same
-// scene. The maps disagree by half a texel in where texel centres sit (DESIGN.md §2), so the
-// bound is on the tonemapped mean absolute difference (a mirrored or rotated face gives ~0.1).
+// scene. The maps disagree by half a texel in where texel centres sit (docs/design.md, layouts
+// and texel centres), so the bound is on the tonemapped mean absolute difference (a mirrored or
+// rotated face gives ~0.1).
 double tonemappedMeanAbs(const Image& a, const Image& b) {
     double sum = 0;
     size_t n = 0;
@@ -283,8 +284,9 @@ TEST(OpenExrSamples, LatLongToCubeMatchesTheirCube) {
         // A mirrored or rotated face would give differences of order 0.1.
         std::printf("%s latlong → cube vs OpenEXR's cube: tonemapped MAE %.4f, rel RMSE %.4f\n", scene, mae, e.all.relRmse);
         // Measured here: Kerner 0.0041 (bilinear 0.0039, nearest 0.0061), Orientation 0.0055.
-        // DESIGN.md expects ≈ 0.002; the rest is the half texel by which ImfEnvmap's edge-centred
-        // rule differs from ours in both files, the latlong's columns and the cube's faces.
+        // docs/design.md (error budgets) expects ≈ 0.002; the rest is the half texel by which
+        // ImfEnvmap's edge-centred rule differs from ours in both files, the latlong's columns and
+        // the cube's faces.
         EXPECT_LT(mae, std::string(scene) == "Kerner" ? 0.005 : 0.02);
     }
 }

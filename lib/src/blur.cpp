@@ -1,4 +1,4 @@
-// Convolution on the sphere (DESIGN §6): area-reduce the source to a latlong working map with
+// Convolution on the sphere (docs/design.md, blur): area-reduce the source to a latlong working map with
 // a few texels per kernel σ, brute-force the convolution there with solid-angle weights and
 // energy truncation, and resample the result to the requested layout.
 #include "sphmap/blur.h"

@@ -1,4 +1,4 @@
-// The photo of a mirror ball as a Projection (DESIGN.md §4, docs/crop.md).
+// The photo of a mirror ball as a Projection (docs/design.md, mirror-ball geometry; docs/crop.md).
 //
 // Perspective: the ball (radius 1) has its centre at C = axis·k, k = 1/sin β, from the pinhole.
 // pixel → direction is one ray–sphere intersection and a reflection; direction → pixel is the

@@ -1,5 +1,6 @@
 // Several photos of one ball → one map: each view resampled into the common frame, blended by
-// how well it samples each direction (DESIGN.md §2: a sphere map's anisotropy is 1/cos²(θ/2)).
+// how well it samples each direction (docs/design.md, layouts and texel centres: a sphere map's
+// anisotropy is 1/cos²(θ/2)).
 #include <cmath>
 
 #include "sphmap/mirror_ball.h"

@@ -262,8 +262,8 @@ Status Renderer::upload(Texture& slot, const Image& image, int id, TextureFilter
     if (image.width > maxSize || image.height > maxSize)
         return Status::error("the environment map (" + std::to_string(image.width) + "x" + std::to_string(image.height) +
                              ") exceeds the GL texture limit " + std::to_string(maxSize) + "; reduce it with --map-size");
-    // RGBA, bottom row first: GL's texture row 0 is t = 0, the image's last row (DESIGN §2:
-    // image row 0 is t = 1).
+    // RGBA, bottom row first: GL's texture row 0 is t = 0, the image's last row
+    // (docs/design.md, layouts and texel centres: image row 0 is t = 1).
     std::vector<float> rgba(size_t(image.width) * size_t(image.height) * 4);
     for (int y = 0; y < image.height; ++y) {
         const int srcRow = image.height - 1 - y;

@@ -403,8 +403,9 @@ TEST(Loading, LatlongIsConvertedToASphereMapOnLoad)
     const sphmap::CompareResult r = sphmap::compareSameLayout(*loaded, truth, **sp);
     std::printf("latlong 1024x512 -> sphere 256 on load: rel. RMSE %.2e (front %.2e, rim %.2e)\n", r.all.relRmse,
                 r.front.relRmse, r.rim.relRmse);
-    // DESIGN §7: latlong → sphere map with the area filter ≈ 2.6e-3 for a sharper environment;
-    // these broad lobes give less. 1 % fails for a wrong layout, flip or rotation.
+    // docs/design.md, error budgets: latlong → sphere map with the area filter ≈ 2.6e-3 for a
+    // sharper environment; these broad lobes give less. 1 % fails for a wrong layout, flip or
+    // rotation.
     EXPECT_LT(r.all.relRmse, 0.01);
 }
 

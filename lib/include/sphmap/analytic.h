@@ -22,7 +22,7 @@ struct AnalyticEnvironment {
     /// Radiance in direction w (unit).
     glm::dvec3 eval(const Vec3& w) const;
     /// Radiance after convolution with a normalised von Mises–Fisher kernel of concentration κ
-    /// (closed form; see DESIGN.md §6).
+    /// (closed form; see docs/design.md, blur).
     glm::dvec3 evalBlurred(const Vec3& w, double kappa) const;
     /// Total flux ∫ L dω over the sphere (closed form).
     glm::dvec3 flux() const;

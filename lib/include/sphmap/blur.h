@@ -1,7 +1,7 @@
 #pragma once
 // Glossy maps: convolution of an environment with a Kernel on the sphere, in any layout.
 //
-// How (DESIGN §6): a level blurred by a lobe of core width σ needs only a few texels per σ.
+// How (docs/design.md, blur): a level blurred by a lobe of core width σ needs only a few texels per σ.
 // The source is reduced (area weights) to a latlong working map of that density, convolved
 // there by brute force with solid-angle weights and energy truncation (a latlong row sees the
 // same neighbourhood at every longitude, so each pair of rows is one precomputed circular 1-D

@@ -1,6 +1,6 @@
 #pragma once
 // The photo of a mirror ball as a Projection: perspective (exact) or orthographic (the
-// classic sphere-map assumption). Geometry in ../../../docs/crop.md and DESIGN.md §4.
+// classic sphere-map assumption). Geometry in docs/crop.md and docs/design.md (mirror-ball geometry).
 //
 // Camera frame (the frame of every direction here): +x the camera's right, +y its up, +z out
 // of the lens (the camera looks toward −z). An on-axis ball's centre reflects +z.
