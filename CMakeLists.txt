@@ -13,8 +13,15 @@ option(SPHMAP_BUILD_TESTS "Build the tests" ON)
 option(SPHMAP_BUILD_BENCH "Build the benchmark programs" ON)
 option(SPHMAP_BUILD_VIEWER "Build sphmap-view (GLFW + OpenGL 3.3)" ON)
 option(SPHMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-# The shared data (real photos, OpenEXR's sample maps, renders) that some tests compare against.
+# The default tests read only what the repository holds (tests/data/: reduced copies, licences in
+# tests/data/SOURCES.md). The same tests on the full-size photos and maps run when this names the
+# folder that holds them (photos/, openexr/, hdri/); empty, they are reported as skipped.
+set(SPHMAP_EXTRA_DATA "" CACHE PATH "Folder of the full-size test data (tests/data/SOURCES.md); empty: those tests are skipped")
+# The benchmarks' and the viewer tests' data folder (until they read the repository only).
 set(SPHMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Path to the shared data folder")
+if(SPHMAP_EXTRA_DATA AND NOT IS_DIRECTORY "${SPHMAP_EXTRA_DATA}")
+  message(FATAL_ERROR "SPHMAP_EXTRA_DATA=${SPHMAP_EXTRA_DATA} is not a folder")
+endif()
 
 if(SPHMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -92,4 +99,10 @@ endif()
 if(SPHMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(SPHMAP_EXTRA_DATA)
+    message(STATUS "Full-size data tests: ON, from ${SPHMAP_EXTRA_DATA}")
+  else()
+    message(STATUS "Full-size data tests: OFF (ctest reports them as skipped); to run them, "
+                   "-DSPHMAP_EXTRA_DATA=/path/to/full-size/data (see tests/data/SOURCES.md)")
+  endif()
 endif()

@@ -10,7 +10,7 @@ foreach(src ${SPHMAP_TESTS})
   target_compile_definitions(${name} PRIVATE
     SPHMAP_BIN="$<TARGET_FILE:sphmap_cli>"
     SPHMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    SPHMAP_SHARED_DATA="${SPHMAP_SHARED_DATA}"
+    SPHMAP_EXTRA_DATA="${SPHMAP_EXTRA_DATA}"
     SPHMAP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
   add_dependencies(${name} sphmap_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

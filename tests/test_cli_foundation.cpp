@@ -19,7 +19,7 @@ std::string env() { return test::projectData("courtyard.exr"); }
 
 TEST(CliConvert, EveryLayoutFromRealHdr) {
     const std::string dir = test::scratch("cli_convert");
-    const std::string in = test::sharedData("hdri/" + kHdri);
+    const std::string in = test::testData("hdri/" + kHdri);  // Radiance .hdr, 512×256
     struct Want {
         const char* layout;
         int w, h;
@@ -193,7 +193,7 @@ TEST(CliInfo, ReportsLayoutRangeAndBadValues) {
     EXPECT_NE(r.output.find("1024 × 512"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("latlong (guessed from the aspect ratio)"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("NaN"), std::string::npos);
-    r = test::sphmap("info " + test::sharedData("openexr/KernerEnvCube.exr") + " --json");
+    r = test::sphmap("info " + test::testData("openexr/KernerEnvCube.exr") + " --json");
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("\"layout\": \"cube\""), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("\"pixel_type\": \"half\""), std::string::npos) << r.output;

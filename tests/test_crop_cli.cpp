@@ -21,7 +21,7 @@ using namespace sphmap;
 namespace {
 
 const std::string kBin = SPHMAP_BIN;
-const std::string kRender = std::string(SPHMAP_SHARED_DATA) + "/renders/venice_persp_povray.exr";
+const std::string kRender = std::string(SPHMAP_SOURCE_DIR) + "/data/renders/venice_persp_povray.exr";
 
 // One folder per test case: ctest runs the cases of this program in parallel processes, and a
 // shared stdout.txt (or output name) let one case truncate another's.
@@ -199,7 +199,7 @@ TEST(CropCli, BadInputGivesClearErrors) {
 TEST(CropCli, MergeBracketsAndCatchAShift) {
     // Three brackets, two stops apart, of a real HDR (sRGB codes, 8-bit PNG); a second set with
     // the longest bracket moved 5 px to the right.
-    auto hdr = readImage(std::string(SPHMAP_SHARED_DATA) + "/hdri/studio.exr");
+    auto hdr = readImage(std::string(SPHMAP_SOURCE_DIR) + "/tests/data/hdri/studio.exr");
     ASSERT_TRUE(hdr.ok()) << hdr.message();
     const Image& src = hdr->image;
     double mean = 0;

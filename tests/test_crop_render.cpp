@@ -1,8 +1,10 @@
 // crop against POV-Ray renders with a known answer: a perfect mirror sphere of radius 1 at
 // distance 5 from a pinhole camera with a 30° horizontal field of view, 512² pixels, so
 // f = 955.4 px, β = 11.537°, silhouette radius 195.0 px at (256, 256).
-//  - ../shared/data/renders/{venice,kerner}_persp_povray.exr: real environments; the expected
-//    latlong is the source rolled a quarter turn (see that folder's README).
+//  - data/renders/{venice,kerner}_persp_povray.exr: real environments; the expected
+//    latlong is the source rolled a quarter turn (see data/renders/README.md). The sources are
+//    the reduced copies of tests/data (Venice half size, Kerner a quarter), the full-size ones
+//    when SPHMAP_EXTRA_DATA names them.
 //  - data/renders/direction_k5_fov30.exr (made with data/renders/direction_ball.pov, same
 //    camera): each pixel holds the direction its ray ends in, so errors come out in degrees.
 #include <gtest/gtest.h>
@@ -18,6 +20,7 @@
 #include "sphmap/metrics.h"
 #include "sphmap/mirror_ball.h"
 #include "sphmap/resample.h"
+#include "test_support.h"
 
 using namespace sphmap;
 
@@ -25,7 +28,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
-const std::string kShared = std::string(SPHMAP_SHARED_DATA) + "/renders/";
 const std::string kOwn = std::string(SPHMAP_SOURCE_DIR) + "/data/renders/";
 
 PinholeCamera trueCamera() { return PinholeCamera{256.0 / std::tan(15 * kDeg), Vec2(256, 256)}; }
@@ -112,7 +114,7 @@ TEST(CropRender, DetectsTheSilhouette) {
         std::string path;
         double maxCentre, maxRadius;
     };
-    for (const Case& c : {Case{kShared + "venice_persp_povray.exr", 0.15, 0.15}, Case{kShared + "kerner_persp_povray.exr", 0.15, 0.15},
+    for (const Case& c : {Case{kOwn + "venice_persp_povray.exr", 0.15, 0.15}, Case{kOwn + "kerner_persp_povray.exr", 0.15, 0.15},
                           Case{kOwn + "venice_view0_fov30.jpg", 0.15, 0.1}, Case{kOwn + "venice_view90_fov30.jpg", 0.33, 0.17}}) {
         auto in = readImage(c.path);
         ASSERT_TRUE(in.ok()) << in.message();
@@ -238,7 +240,7 @@ TEST(CropRender, LatlongDirectionErrorsPerspectiveVsOrthographic) {
 
 TEST(CropRender, LatlongDirectionErrorsWithTheDetectedCircle) {
     // The circle found on the Venice render (same camera and ball) applied to the direction render.
-    auto venice = readImage(kShared + "venice_persp_povray.exr");
+    auto venice = readImage(kOwn + "venice_persp_povray.exr");
     auto in = readImage(kOwn + "direction_k5_fov30.exr");
     ASSERT_TRUE(venice.ok() && in.ok());
     auto det = detectBall(venice->image);
@@ -312,8 +314,9 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
 
 // The source latlong rolled so that it is what the on-axis camera's ball shows (README rule).
 Image rolledSource(const std::string& source) {
-    auto src = readImage(kShared + source);
-    EXPECT_TRUE(src.ok());
+    auto src = readImage(source);
+    EXPECT_TRUE(src.ok()) << src.message();
+    if (!src.ok()) return Image();
     const Image& s = src->image;
     Image expected(s.width, s.height, 3);
     for (int y = 0; y < s.height; ++y)
@@ -329,9 +332,10 @@ Image rgbOnly(const Image& in) {
     return out;
 }
 
-TEST(CropRender, TwoViewsNinetyDegreesApartFuse) {
-    // data/renders/venice_view{0,90}_fov30.jpg: the Venice ball seen from the standard camera and
-    // from one turned 90° about the ball (+y); sRGB JPEGs of the POV-Ray renders.
+// data/renders/venice_view{0,90}_fov30.jpg: the Venice ball seen from the standard camera and
+// from one turned 90° about the ball (+y); sRGB JPEGs of the POV-Ray renders. `venice` is the
+// source environment they are compared with.
+void twoViewsFuse(const std::string& venice) {
     auto a = readImage(kOwn + "venice_view0_fov30.jpg");
     auto b = readImage(kOwn + "venice_view90_fov30.jpg");
     ASSERT_TRUE(a.ok() && b.ok());
@@ -348,7 +352,8 @@ TEST(CropRender, TwoViewsNinetyDegreesApartFuse) {
     auto onlyA = fuseViews({BallView{&a->image, &ballA, Mat3(1.0)}}, **ll, ro);
     auto onlyB = fuseViews({BallView{&b->image, &ballB, worldFromB}}, **ll, ro);
     ASSERT_TRUE(fused.ok() && onlyA.ok() && onlyB.ok()) << fused.message();
-    Image expected = rolledSource("../hdri/polyhaven_venice.hdr");
+    Image expected = rolledSource(venice);
+    ASSERT_FALSE(expected.pixels.empty()) << venice;
     // The views are 8-bit: compare with the source clipped as the JPEGs clip it.
     for (auto& v : expected.pixels) v = std::min(v, 1.0f);
     auto expProj = makeProjection(Layout::LatLong, expected.width, expected.height);
@@ -365,12 +370,21 @@ TEST(CropRender, TwoViewsNinetyDegreesApartFuse) {
     EXPECT_LT(ef.all.relRmse, eb.all.relRmse);
 }
 
-TEST(CropRender, RealEnvironmentsMatchTheSourceBetterThanOrthographic) {
-    for (const auto& [render, source] : {std::pair<std::string, std::string>{"venice_persp_povray.exr", "../hdri/polyhaven_venice.hdr"},
-                                         {"kerner_persp_povray.exr", "../openexr/KernerEnvLatLong.exr"}}) {
-        auto in = readImage(kShared + render);
-        auto src = readImage(kShared + source);
-        ASSERT_TRUE(in.ok() && src.ok());
+TEST(CropRender, TwoViewsNinetyDegreesApartFuse) { twoViewsFuse(test::testData("hdri/polyhaven_venice.hdr")); }
+
+TEST(CropRenderFullSize, TwoViewsNinetyDegreesApartFuse) {
+    SPHMAP_NEEDS_EXTRA_DATA();
+    twoViewsFuse(test::extraData("hdri/polyhaven_venice.hdr"));
+}
+
+// The renders unwrapped with the detected circle, perspective and orthographic, against their
+// sources (`dataDir`/hdri/polyhaven_venice.hdr and openexr/KernerEnvLatLong.exr).
+void realEnvironmentsBetterThanOrthographic(const std::string& dataDir) {
+    for (const auto& [render, source] : {std::pair<std::string, std::string>{"venice_persp_povray.exr", "hdri/polyhaven_venice.hdr"},
+                                         {"kerner_persp_povray.exr", "openexr/KernerEnvLatLong.exr"}}) {
+        auto in = readImage(kOwn + render);
+        auto src = readImage(dataDir + source);
+        ASSERT_TRUE(in.ok() && src.ok()) << in.message() << src.message();
         // expected(u, v) = source((u + 0.25) mod 1, v): roll the source left by a quarter.
         const Image& s = src->image;
         Image expected(s.width, s.height, 3);
@@ -396,6 +410,15 @@ TEST(CropRender, RealEnvironmentsMatchTheSourceBetterThanOrthographic) {
         EXPECT_LT(ea.front.relRmse, eb.front.relRmse);
         EXPECT_LT(ea.all.relRmse, eb.all.relRmse);
     }
+}
+
+TEST(CropRender, RealEnvironmentsMatchTheSourceBetterThanOrthographic) {
+    realEnvironmentsBetterThanOrthographic(test::testData(""));
+}
+
+TEST(CropRenderFullSize, RealEnvironmentsMatchTheSourceBetterThanOrthographic) {
+    SPHMAP_NEEDS_EXTRA_DATA();
+    realEnvironmentsBetterThanOrthographic(test::extraDataDir() + "/");
 }
 
 } // namespace

@@ -1,10 +1,12 @@
-// Ball detection on the 15 real photos of ../shared/data/photos against the ball box their
-// author measured by hand (ball_positions.json). Prints the table the issue asks for.
+// Ball detection on 15 real photos against the ball box their author measured by hand
+// (ball_positions.json): the copies 1024 px wide in tests/data/photos (boxes scaled to them), and
+// the full-size photos when SPHMAP_EXTRA_DATA names them. Prints the table the issue asks for.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -15,6 +17,7 @@
 #include "sphmap/detect.h"
 #include "sphmap/image.h"
 #include "sphmap/io.h"
+#include "test_support.h"
 
 namespace {
 
@@ -54,18 +57,27 @@ std::vector<Measured> readMeasured(const std::string& path) {
     return out;
 }
 
-TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
-    const std::string dir = std::string(SPHMAP_SHARED_DATA) + "/photos/";
-    const auto measured = readMeasured(dir + "ball_positions.json");
-    ASSERT_EQ(measured.size(), 15u) << "ball_positions.json: expected 15 photos";
+struct Tally {
     int agree = 0, unsureWrong = 0, confidentWrong = 0;
+};
+
+// Detects the ball of every photo listed in `dir`/ball_positions.json (a photo missing there is
+// read from data/, where gene_miller.jpg is) and prints the table.
+Tally detectAll(const std::string& dir) {
+    Tally t;
+    const auto measured = readMeasured(dir + "ball_positions.json");
+    EXPECT_EQ(measured.size(), 15u) << "ball_positions.json: expected 15 photos";
     std::printf("\n%-20s %20s %8s | %20s %8s | %7s %6s %5s %5s %s\n", "photo", "measured centre", "diam", "found centre",
                 "diam", "err %D", "conf", "rim", "ok", "doubts");
     for (const auto& e : measured) {
-        auto loaded = sphmap::readImage(dir + e.file);
-        ASSERT_TRUE(loaded.ok()) << loaded.message();
+        std::string path = dir + e.file;
+        if (!std::filesystem::exists(path)) path = sphmap::test::projectData(e.file);
+        auto loaded = sphmap::readImage(path);
+        EXPECT_TRUE(loaded.ok()) << loaded.message();
+        if (!loaded.ok()) continue;
         const auto det = sphmap::detectBall(loaded->image);
-        ASSERT_TRUE(det.ok()) << det.message();
+        EXPECT_TRUE(det.ok()) << e.file << ": " << det.message();
+        if (!det.ok()) continue;
         const double D = 0.5 * (e.dx + e.dy);
         const double foundD = 2 * det->outline.meanRadius();
         const double errCentre = std::hypot(det->outline.center.x - e.cx, det->outline.center.y - e.cy);
@@ -73,17 +85,33 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
         // The issue's criterion: centre and diameter within 0.5 % of the measured diameter.
         const bool ok = err <= 0.005;
         const bool unsure = det->confidence < 0.5;
-        agree += ok;
-        if (!ok && unsure) ++unsureWrong;
-        if (!ok && !unsure) ++confidentWrong;
+        t.agree += ok;
+        if (!ok && unsure) ++t.unsureWrong;
+        if (!ok && !unsure) ++t.confidentWrong;
         std::string doubts;
         for (const auto& d : det->doubts) doubts += (doubts.empty() ? "" : "; ") + d;
         std::printf("%-20s (%8.1f, %8.1f) %8.1f | (%8.1f, %8.1f) %8.1f | %7.2f %6.2f %5.2f %5s %s\n", e.file.c_str(), e.cx,
                     e.cy, D, det->outline.center.x, det->outline.center.y, foundD, 100 * err, det->confidence,
                     det->rimCompression, ok ? "yes" : (unsure ? "unsure" : "NO"), doubts.c_str());
     }
-    std::printf("agree: %d of %zu, wrong but unsure: %d, wrong and confident: %d\n", agree, measured.size(), unsureWrong,
-                confidentWrong);
+    std::printf("agree: %d of %zu, wrong but unsure: %d, wrong and confident: %d\n", t.agree, measured.size(), t.unsureWrong,
+                t.confidentWrong);
+    return t;
+}
+
+TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
+    const Tally t = detectAll(sphmap::test::testData("photos/"));
+    // The copies 1024 px wide (tests/data/SOURCES.md), gene_miller.jpg at its full 1536 px.
+    // Measured as on the full-size photos (DetectPhotosFullSize): the same 8 agree, the other 7
+    // are flagged unsure (ladle by its rim compression, 1.64 here, 1.38 at full size; the 8
+    // found right 2.36–5.85). The bounds are the full-size test's, the measured state.
+    EXPECT_GE(t.agree, 8);
+    EXPECT_EQ(t.confidentWrong, 0);
+}
+
+TEST(DetectPhotosFullSize, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
+    SPHMAP_NEEDS_EXTRA_DATA();
+    const Tally t = detectAll(sphmap::test::extraData("photos/"));
     // The issue's target is at least 13 of 15 agreeing and no confident wrong answer; the first
     // part is NOT met yet (docs/crop.md). Measured: 8 agree (room, tokyo, gene_miller, lamp,
     // fire_hydrant, movie, archviz, tisch); store and security_camera (dome mirrors whose mount
@@ -94,8 +122,8 @@ TEST(DetectPhotos, AgreesWithTheMeasuredBallsOrSaysItIsUnsure) {
     // outline has a radial/tangential contrast of 1.38 (column "rim"), the 8 balls found right
     // 2.20–4.97. These bounds hold the measured state so that a regression shows; raise the
     // agreement count as detection improves.
-    EXPECT_GE(agree, 8);
-    EXPECT_EQ(confidentWrong, 0);
+    EXPECT_GE(t.agree, 8);
+    EXPECT_EQ(t.confidentWrong, 0);
 }
 
 // The fuzz target's regression input (docs/reliability.md): a 32×32 image of values 0 and
@@ -179,7 +207,7 @@ TEST(DetectPhotos, AnIsotropicDiscIsNotTakenForABall) {
     EXPECT_TRUE(said) << "no doubt names the rim's compression";
 
     // The control: a POV-Ray render of a perfect mirror ball (the Venice environment).
-    auto render = sphmap::readImage(std::string(SPHMAP_SHARED_DATA) + "/renders/venice_persp_povray.exr");
+    auto render = sphmap::readImage(sphmap::test::projectData("renders/venice_persp_povray.exr"));
     ASSERT_TRUE(render.ok()) << render.message();
     const auto ball = sphmap::detectBall(render->image);
     ASSERT_TRUE(ball.ok()) << ball.message();

@@ -1,5 +1,8 @@
 // Merging brackets synthesised from a real HDR with a known response (sRGB), exposure times and
 // 8-bit quantisation back into that HDR; a shifted bracket is caught and, with align, fixed.
+// The HDR: Blender's studio (tests/data/hdri/studio.exr, 1024×512); MergeFullSize runs the same
+// on Poly Haven's studio (the bounds' origin), which measures alike: median 0.32 % vs 0.30 % here,
+// p99 0.91 % vs 0.92 %, calibrated median 1.2 % vs 0.98 %.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +12,7 @@
 
 #include "sphmap/io.h"
 #include "sphmap/merge.h"
+#include "test_support.h"
 
 using namespace sphmap;
 
@@ -22,10 +26,12 @@ struct Scene {
     std::vector<Image> brackets; // codes / 255
 };
 
+const std::string kHdr = test::testData("hdri/studio.exr");
+
 // Brackets 2 stops apart around a scale that puts the median at 0.18 in the middle exposure.
-Scene makeScene(int shiftX = 0, int shiftY = 0) {
+Scene makeScene(int shiftX = 0, int shiftY = 0, const std::string& path = kHdr) {
     Scene s;
-    auto in = readImage(std::string(SPHMAP_SHARED_DATA) + "/hdri/polyhaven_studio.hdr");
+    auto in = readImage(path);
     if (!in.ok()) {  // an empty scene: the merge then fails, and the test with it (not a crash)
         ADD_FAILURE() << in.message();
         return s;
@@ -84,8 +90,8 @@ Errors relativeErrors(const Image& merged, const Scene& s, double scale = 1.0) {
     return r;
 }
 
-TEST(Merge, SrgbBracketsMergeBackToTheHdr) {
-    const Scene s = makeScene();
+void srgbBracketsMergeBack(const std::string& path) {
+    const Scene s = makeScene(0, 0, path);
     auto m = mergeBrackets(s.brackets, s.times);
     ASSERT_TRUE(m.ok()) << m.message();
     EXPECT_EQ(m->misaligned, 0);
@@ -100,8 +106,8 @@ TEST(Merge, SrgbBracketsMergeBackToTheHdr) {
     EXPECT_GT(e.count, s.hdr.pixelCount());
 }
 
-TEST(Merge, CalibratedResponseComesClose) {
-    const Scene s = makeScene();
+void calibratedResponseComesClose(const std::string& path) {
+    const Scene s = makeScene(0, 0, path);
     MergeOptions o;
     o.response = CameraResponse::Calibrate;
     auto m = mergeBrackets(s.brackets, s.times, o);
@@ -120,8 +126,8 @@ TEST(Merge, CalibratedResponseComesClose) {
     EXPECT_LT(e.median, 0.04);
 }
 
-TEST(Merge, ShiftedBracketIsCaughtAndAligned) {
-    const Scene s = makeScene(6, -4);
+void shiftedBracketIsCaughtAndAligned(const std::string& path) {
+    const Scene s = makeScene(6, -4, path);
     auto m = mergeBrackets(s.brackets, s.times);
     ASSERT_TRUE(m.ok()) << m.message();
     EXPECT_EQ(m->misaligned, 1);
@@ -137,6 +143,18 @@ TEST(Merge, ShiftedBracketIsCaughtAndAligned) {
     std::printf("misaligned merge p99 %.4f, aligned %.4f\n", bad.p99, good.p99);
     EXPECT_LT(good.p99, bad.p99);
     EXPECT_LT(good.median, 0.005);  // as the unshifted set
+}
+
+TEST(Merge, SrgbBracketsMergeBackToTheHdr) { srgbBracketsMergeBack(kHdr); }
+TEST(Merge, CalibratedResponseComesClose) { calibratedResponseComesClose(kHdr); }
+TEST(Merge, ShiftedBracketIsCaughtAndAligned) { shiftedBracketIsCaughtAndAligned(kHdr); }
+
+TEST(MergeFullSize, PolyHavenStudio) {
+    SPHMAP_NEEDS_EXTRA_DATA();
+    const std::string path = test::extraData("hdri/polyhaven_studio.hdr");
+    srgbBracketsMergeBack(path);
+    calibratedResponseComesClose(path);
+    shiftedBracketIsCaughtAndAligned(path);
 }
 
 TEST(Merge, RejectsBadInput) {

@@ -266,11 +266,13 @@ double tonemappedMeanAbs(const Image& a, const Image& b) {
     return sum / double(n);
 }
 
-TEST(OpenExrSamples, LatLongToCubeMatchesTheirCube) {
+// OpenEXR's latlong → cube against their cube, from `dir` (openexr/), bounds on the tonemapped
+// mean absolute difference per scene.
+void latLongToCubeMatchesTheirCube(const std::string& dir, double kernerBound, double orientationBound) {
     for (const char* scene : {"Kerner", "Orientation"}) {
         const std::string base = std::string(scene) == "Kerner" ? "KernerEnv" : "Orientation";
-        auto ll = readImage(test::sharedData("openexr/" + base + "LatLong.exr"));
-        auto cube = readImage(test::sharedData("openexr/" + base + "Cube.exr"));
+        auto ll = readImage(dir + base + "LatLong.exr");
+        auto cube = readImage(dir + base + "Cube.exr");
         ASSERT_TRUE(ll.ok()) << ll.message();
         ASSERT_TRUE(cube.ok()) << cube.message();
         ASSERT_EQ(ll->info.layoutAttribute, Layout::LatLong);
@@ -282,13 +284,28 @@ TEST(OpenExrSamples, LatLongToCubeMatchesTheirCube) {
         const double mae = tonemappedMeanAbs(*out, cube->image);
         const CompareResult e = compareSameLayout(*out, cube->image, *dst);
         // A mirrored or rotated face would give differences of order 0.1.
-        std::printf("%s latlong → cube vs OpenEXR's cube: tonemapped MAE %.4f, rel RMSE %.4f\n", scene, mae, e.all.relRmse);
-        // Measured here: Kerner 0.0041 (bilinear 0.0039, nearest 0.0061), Orientation 0.0055.
-        // docs/design.md (error budgets) expects ≈ 0.002; the rest is the half texel by which
-        // ImfEnvmap's edge-centred rule differs from ours in both files, the latlong's columns and
-        // the cube's faces.
-        EXPECT_LT(mae, std::string(scene) == "Kerner" ? 0.005 : 0.02);
+        std::printf("%s latlong %d×%d → cube vs OpenEXR's cube: tonemapped MAE %.4f, rel RMSE %.4f\n", scene,
+                    ll->image.width, ll->image.height, mae, e.all.relRmse);
+        EXPECT_LT(mae, std::string(scene) == "Kerner" ? kernerBound : orientationBound);
     }
+}
+
+TEST(OpenExrSamples, LatLongToCubeMatchesTheirCube) {
+    // The copies 4× smaller: measured Kerner 0.0039, Orientation 0.0077 (the half texel is a
+    // larger share of the small map's thin lines). Every face mirrored gives 0.081 / 0.011,
+    // Kerner's ±X faces swapped 0.043. The Orientation map is mostly white, so its mean hardly
+    // sees two faces swapped (0.0080): Kerner is the check of face order.
+    latLongToCubeMatchesTheirCube(test::testData("openexr/"), 0.005, 0.01);
+}
+
+TEST(OpenExrSamplesFullSize, LatLongToCubeMatchesTheirCube) {
+    SPHMAP_NEEDS_EXTRA_DATA();
+    // Measured here: Kerner 0.0040 (bilinear 0.0039, nearest 0.0061), Orientation 0.0056.
+    // docs/design.md (error budgets) expects ≈ 0.002; the rest is the half texel by which
+    // ImfEnvmap's edge-centred rule differs from ours in both files, the latlong's columns and
+    // the cube's faces. Every face mirrored gives 0.084 / 0.018 (so Orientation's bound is 0.01,
+    // not the 0.02 it was).
+    latLongToCubeMatchesTheirCube(test::extraDataDir() + "/openexr/", 0.005, 0.01);
 }
 
 } // namespace

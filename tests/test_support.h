@@ -40,11 +40,23 @@ inline std::string scratch(const std::string& name) {
     return p.string();
 }
 
-/// A file of the shared data (../shared/data); the test fails, loudly, when it is missing.
-inline std::string sharedData(const std::string& relative) {
-    const std::string p = std::string(SPHMAP_SHARED_DATA) + "/" + relative;
-    EXPECT_TRUE(std::filesystem::exists(p)) << "shared data file missing: " << p
-                                            << " (configure with -DSPHMAP_SHARED_DATA=...)";
+/// A file of the test data kept in the repository (tests/data/: reduced copies of the full-size
+/// files, tests/data/SOURCES.md).
+inline std::string testData(const std::string& relative) { return std::string(SPHMAP_SOURCE_DIR) + "/tests/data/" + relative; }
+
+/// The folder of the full-size data: $SPHMAP_EXTRA_DATA if set, else the CMake option
+/// SPHMAP_EXTRA_DATA; empty when neither names one (the tests on it are then skipped).
+inline std::string extraDataDir() {
+    if (const char* e = std::getenv("SPHMAP_EXTRA_DATA"); e && *e) return e;
+    return SPHMAP_EXTRA_DATA;
+}
+
+/// A file of the full-size data; the test fails, loudly, when it is missing. Only after
+/// SPHMAP_NEEDS_EXTRA_DATA().
+inline std::string extraData(const std::string& relative) {
+    const std::string p = extraDataDir() + "/" + relative;
+    EXPECT_TRUE(std::filesystem::exists(p)) << "full-size data file missing: " << p
+                                            << " (SPHMAP_EXTRA_DATA names " << extraDataDir() << ")";
     return p;
 }
 
@@ -52,3 +64,11 @@ inline std::string sharedData(const std::string& relative) {
 inline std::string projectData(const std::string& relative) { return std::string(SPHMAP_SOURCE_DIR) + "/data/" + relative; }
 
 } // namespace sphmap::test
+
+/// Skips the test (reported as skipped by ctest) unless the full-size data folder is given.
+#define SPHMAP_NEEDS_EXTRA_DATA()                                                                            \
+    do {                                                                                                     \
+        if (::sphmap::test::extraDataDir().empty())                                                          \
+            GTEST_SKIP() << "needs the full-size data: configure with -DSPHMAP_EXTRA_DATA=FOLDER or set the " \
+                            "environment variable SPHMAP_EXTRA_DATA (tests/data/SOURCES.md)";                \
+    } while (0)

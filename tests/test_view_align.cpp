@@ -5,7 +5,9 @@
 //  - data/renders/venice_view150_fov30.jpg: turned +150° about +y;
 //  - data/renders/venice_yaw60_elev30_fov30.jpg: a camera 60° round and 30° up, looking at the
 //    ball (mirror_ball_lookat.pov, see data/renders/README.md).
-// All: ball of radius 1 at distance 5, 30° horizontal field of view, 512² pixels.
+// All: ball of radius 1 at distance 5, 30° horizontal field of view, 512² pixels. The fused maps
+// are compared with the Venice source at half its size (tests/data/hdri), and at full size when
+// SPHMAP_EXTRA_DATA names it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include "sphmap/metrics.h"
 #include "sphmap/mirror_ball.h"
 #include "sphmap/view_align.h"
+#include "test_support.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -30,7 +33,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
-const std::string kShared = std::string(SPHMAP_SHARED_DATA) + "/";
 const std::string kOwn = std::string(SPHMAP_SOURCE_DIR) + "/data/renders/";
 
 Vec3 randomDir(std::mt19937_64& rng) {
@@ -204,10 +206,12 @@ Image rgbOnly(const Image& in) {
 }
 
 // Whole-sphere relative RMSE of the views fused with view 2 at `secondToFirst` against the
-// Venice source (rolled a quarter turn into the first camera's frame, clipped as the JPEGs clip).
-double fusedError(const std::vector<const LoadedView*>& views, const std::vector<Mat3>& rotations) {
-    auto src = readImage(kShared + "hdri/polyhaven_venice.hdr");
-    EXPECT_TRUE(src.ok());
+// Venice source `venice` (rolled a quarter turn into the first camera's frame, clipped as the
+// JPEGs clip).
+double fusedError(const std::vector<const LoadedView*>& views, const std::vector<Mat3>& rotations, const std::string& venice) {
+    auto src = readImage(venice);
+    EXPECT_TRUE(src.ok()) << src.message();
+    if (!src.ok()) return NAN;
     const Image& s = src->image;
     Image expected(s.width, s.height, 3);
     for (int y = 0; y < s.height; ++y)
@@ -230,7 +234,10 @@ struct PairCase {
     bool trueCone = false;  // use the second view's true cone instead of detecting its ball
 };
 
-void checkPair(const PairCase& pc, double maxErrorDeg) {
+// `maxRatio` bounds the fused map's error with the found rotation against that with the true one;
+// `venice` is the source the fused maps are compared with.
+void checkPair(const PairCase& pc, double maxErrorDeg, double maxRatio,
+               const std::string& venice = test::testData("hdri/polyhaven_venice.hdr")) {
     const LoadedView a = loadView("venice_view0_fov30.jpg");
     const LoadedView b = loadView(pc.second, pc.trueCone);
     auto al = alignViews(AlignView{&a.image, &a.ball}, AlignView{&b.image, &b.ball});
@@ -242,10 +249,10 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
     LoadedView a2 = a, b2 = b;
     a2.ball = MirrorBallPhoto::perspective(512, 512, renderCamera(), *coneFromOutline(al->outline1, renderCamera()));
     b2.ball = MirrorBallPhoto::perspective(512, 512, renderCamera(), *coneFromOutline(al->outline2, renderCamera()));
-    const double eFound = fusedError({&a2, &b2}, {Mat3(1.0), r});
-    const double eTrue = fusedError({&a, &b}, {Mat3(1.0), pc.truth});
-    const double eA = fusedError({&a}, {Mat3(1.0)});
-    const double eB = fusedError({&b}, {pc.truth});
+    const double eFound = fusedError({&a2, &b2}, {Mat3(1.0), r}, venice);
+    const double eTrue = fusedError({&a, &b}, {Mat3(1.0), pc.truth}, venice);
+    const double eA = fusedError({&a}, {Mat3(1.0)}, venice);
+    const double eB = fusedError({&b}, {pc.truth}, venice);
     std::printf("%s: found %.3f,%.3f,%.3f (truth %.3f,%.3f,%.3f), error %.3f°; features %zu/%zu, matches %zu, inliers %zu, "
                 "rms %.3f°, spread %.1f°, confidence %.2f\n",
                 pc.second, ypr.x, ypr.y, ypr.z, tr.x, tr.y, tr.z, err, al->features1, al->features2, al->matches, al->fit.inliers,
@@ -267,7 +274,7 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
     auto rigid = alignViews(AlignView{&a.image, &a.ball}, AlignView{&b.image, &b.ball}, rigidOnly);
     ASSERT_TRUE(rigid.ok()) << rigid.message();
     std::printf("  rotation alone: error %.3f°, fused %.4f\n", errorDeg(rigid->firstFromSecond, pc.truth),
-                fusedError({&a, &b}, {Mat3(1.0), rigid->firstFromSecond}));
+                fusedError({&a, &b}, {Mat3(1.0), rigid->firstFromSecond}, venice));
     // Refinement brings detected outlines nearer the truth (circle of 195.0 px at 256, 256): RMS
     // over centre x, y and radius of both views.
     const auto outlineRms = [](const BallOutline& o1, const BallOutline& o2) {
@@ -285,11 +292,15 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
     EXPECT_LT(err, maxErrorDeg);
     // Measured 94, 61 and 90 inliers (of 97, 66 and 94 matches); 40 still fixes a rotation well.
     EXPECT_GE(al->fit.inliers, 40u);
-    // "As good as the true rotation (with the detected outlines)": measured 0.90× (90° pair),
-    // 1.00× (60/30 pair) and 0.98× (150° pair) of its error: the refined outlines beat the
-    // detected ones, and the rotations differ by 0.1–0.2°, a third of a texel (0.59°) of the
-    // 612-wide latlong. 5 % allowed.
-    EXPECT_LT(eFound, 1.05 * eTrue);
+    // "As good as the true rotation (with the detected outlines)": the rotations differ by
+    // 0.1–0.2°, a third of a texel (0.59°) of the 612-wide latlong. Against the full-size source
+    // measured 0.99× (90° pair), 1.04× (60/30 pair) and 0.92× (150° pair) of its error, 5 %
+    // allowed. Against the half-size one (the default) 0.98×, 1.13×, 0.81×: the full-size
+    // source's detail, which the 612-wide map cannot hold, is an error common to both that hides
+    // part of the difference (a rotation 0.4° off costs the 60/30 pair +26 % here, +8 % there).
+    // 5 % allowed there too, 20 % on the 60/30 pair, whose second view's true cone gives way to a
+    // refined outline 0.15 px off.
+    EXPECT_LT(eFound, maxRatio * eTrue);
     EXPECT_LT(eFound, eA);
     EXPECT_LT(eFound, eB);
 }
@@ -297,17 +308,25 @@ void checkPair(const PairCase& pc, double maxErrorDeg) {
 // Measured rotation errors with outline refinement: 0.09° (90° pair), 0.16° (60/30 pair), 0.20°
 // (150° pair); without it 0.32°, 0.22°, 0.70° (the detected circles are off by up to 0.4 px).
 // 0.6° is 3× the largest.
-TEST(ViewAlign, RendersNinetyDegreesApart) { checkPair({"venice_view90_fov30.jpg", rotationFromYawPitchRoll(90, 0, 0)}, 0.6); }
+TEST(ViewAlign, RendersNinetyDegreesApart) { checkPair({"venice_view90_fov30.jpg", rotationFromYawPitchRoll(90, 0, 0)}, 0.6, 1.05); }
 
 TEST(ViewAlign, RendersSixtyRoundThirtyUp) {
     // detectBall is not sure of this ball (confidence 0.17: the reflected pavement meets the
     // pavement behind the ball along most of the rim), so this case takes its true cone.
-    checkPair({"venice_yaw60_elev30_fov30.jpg", yawElevRotation(60, 30), true}, 0.6);
+    checkPair({"venice_yaw60_elev30_fov30.jpg", yawElevRotation(60, 30), true}, 0.6, 1.2);
 }
 
 TEST(ViewAlign, RendersHundredFiftyDegreesApart) {
     // The views overlap only 75°–125° from each front, where the sphere map is 2–6× anisotropic.
-    checkPair({"venice_view150_fov30.jpg", rotationFromYawPitchRoll(150, 0, 0)}, 0.6);
+    checkPair({"venice_view150_fov30.jpg", rotationFromYawPitchRoll(150, 0, 0)}, 0.6, 1.05);
+}
+
+TEST(ViewAlignFullSize, RendersAgainstTheFullSizeSource) {
+    SPHMAP_NEEDS_EXTRA_DATA();
+    const std::string venice = test::extraData("hdri/polyhaven_venice.hdr");
+    checkPair({"venice_view90_fov30.jpg", rotationFromYawPitchRoll(90, 0, 0)}, 0.6, 1.05, venice);
+    checkPair({"venice_yaw60_elev30_fov30.jpg", yawElevRotation(60, 30), true}, 0.6, 1.05, venice);
+    checkPair({"venice_view150_fov30.jpg", rotationFromYawPitchRoll(150, 0, 0)}, 0.6, 1.05, venice);
 }
 
 TEST(ViewAlign, BigBallsAreMatchedOnAReducedPhoto) {
