@@ -17,8 +17,10 @@ option(SPHMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer
 # tests/data/SOURCES.md). The same tests on the full-size photos and maps run when this names the
 # folder that holds them (photos/, openexr/, hdri/); empty, they are reported as skipped.
 set(SPHMAP_EXTRA_DATA "" CACHE PATH "Folder of the full-size test data (tests/data/SOURCES.md); empty: those tests are skipped")
-# The benchmarks' and the viewer tests' data folder (until they read the repository only).
-set(SPHMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Path to the shared data folder")
+if(DEFINED CACHE{SPHMAP_SHARED_DATA})  # the old option, in build folders configured before it went
+  message(WARNING "SPHMAP_SHARED_DATA is no longer read: the tests use tests/data; SPHMAP_EXTRA_DATA names the full-size data")
+  unset(SPHMAP_SHARED_DATA CACHE)
+endif()
 if(SPHMAP_EXTRA_DATA AND NOT IS_DIRECTORY "${SPHMAP_EXTRA_DATA}")
   message(FATAL_ERROR "SPHMAP_EXTRA_DATA=${SPHMAP_EXTRA_DATA} is not a folder")
 endif()

@@ -1,7 +1,9 @@
 // bench_crop: detection and unwarp time for a 4k and a 12 MP photo, beside the error figures of
 // the POV-Ray renders (direction-encoding render: degrees; Venice render: detected circle).
 // Run from the repository root: build*/bin/bench_crop [threads]
-// (data from $SPHMAP_SHARED_DATA, default ../shared/data, and $SPHMAP_SOURCE_DIR, default .)
+// The renders are the repository's (data/renders); the 4k and 12 MP photos
+// are full-size ones, read from $SPHMAP_EXTRA_DATA/photos (else the CMake option
+// SPHMAP_EXTRA_DATA); without either the photo figures are skipped, and it says so.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,10 +32,10 @@ std::string envOr(const char* name, const char* fallback) {
     const char* v = std::getenv(name);
     return v && *v ? v : fallback;
 }
-#ifdef SPHMAP_SHARED_DATA
-const std::string kShared = SPHMAP_SHARED_DATA;
+#ifdef SPHMAP_EXTRA_DATA
+const std::string kExtra = envOr("SPHMAP_EXTRA_DATA", SPHMAP_EXTRA_DATA);
 #else
-const std::string kShared = envOr("SPHMAP_SHARED_DATA", "../shared/data");
+const std::string kExtra = envOr("SPHMAP_EXTRA_DATA", "");
 #endif
 #ifdef SPHMAP_SOURCE_DIR
 const std::string kSource = SPHMAP_SOURCE_DIR;
@@ -46,7 +48,7 @@ double cpuNow() { return double(std::clock()) / CLOCKS_PER_SEC; }
 double angleBetween(const Vec3& a, const Vec3& b) { return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)); }
 
 void photo(const std::string& name, Vec2 measuredCentre, double measuredR, int threads) {
-    const std::string path = kShared + "/photos/" + name;
+    const std::string path = kExtra + "/photos/" + name;
     auto t = Clock::now();
     auto in = readImage(path);
     if (!in) {
@@ -89,7 +91,7 @@ void photo(const std::string& name, Vec2 measuredCentre, double measuredR, int t
 
 void renderErrors(int threads) {
     auto in = readImage(kSource + "/data/renders/direction_k5_fov30.exr");
-    auto venice = readImage(kShared + "/renders/venice_persp_povray.exr");
+    auto venice = readImage(kSource + "/data/renders/venice_persp_povray.exr");
     if (!in || !venice) {
         std::printf("renders missing\n");
         return;
@@ -145,6 +147,11 @@ int main(int argc, char** argv) {
     const int threads = argc > 1 ? std::atoi(argv[1]) : 0;
     std::printf("bench_crop, %d threads\n", threads ? threads : defaultThreadCount());
     renderErrors(threads);
+    if (kExtra.empty()) {
+        std::printf("photos (lamp.jpg 4k, postbank.jpg 12 MP): skipped, they are full-size data: set SPHMAP_EXTRA_DATA "
+                    "to the folder that holds photos/ (tests/data/SOURCES.md)\n");
+        return 0;
+    }
     photo("lamp.jpg", Vec2(2061, 2068.5), 0.25 * (3832 + 3835), threads);       // 4k (4096²)
     photo("postbank.jpg", Vec2(1913, 1545), 0.25 * (2208 + 2198), threads);     // 12 MP (4160×3120)
     return 0;

@@ -61,7 +61,6 @@ if(SPHMAP_BUILD_TESTS)
       SPHMAP_VIEW_BIN="$<TARGET_FILE:sphmap-view>"
       SPHMAP_BIN="$<TARGET_FILE:sphmap_cli>"
       SPHMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      SPHMAP_SHARED_DATA="${SPHMAP_SHARED_DATA}"
       SPHMAP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp/viewer")
     add_dependencies(${name} sphmap-view)
     set_target_properties(${name} PROPERTIES
