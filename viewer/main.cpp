@@ -44,10 +44,10 @@ const char* kKeys = R"(Keys (interactive window):
   R              reset the view         Q, Esc     quit)";
 
 const char* kFooter = R"(Examples:
-  sphmap-view probe.exr --mesh ../shared/data/meshes/bunny.obj
+  sphmap-view probe.exr --mesh data/meshes/bunny.obj
   xvfb-run -a sphmap-view probe.exr --mesh sphere --blend replace --camera ortho --screenshot out.png
   sphmap blur probe.exr -o glossy_%d.exr --levels 6
-  sphmap-view glossy_%d.exr --roughness 0.3 --mesh ../shared/data/meshes/teapot.obj
+  sphmap-view glossy_%d.exr --roughness 0.3 --mesh data/meshes/teapot.obj
 
 Exit codes: 0 success, 1 runtime failure (unreadable map or mesh, no display or OpenGL 3.3,
 shader error), 2 usage error (unknown option, bad value).)";
