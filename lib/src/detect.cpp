@@ -1,7 +1,7 @@
 // Finding the mirror ball: coarse candidates (Hough circles on a reduced image, plus
 // frame-centred guesses for pre-cropped balls), each refined on the reduced image by edge
 // points along rays and a robust fit; the best one refined again at full resolution with
-// sub-pixel edge points (DESIGN.md §4: Hough only to initialise).
+// sub-pixel edge points (Hough only to initialise; docs/crop.md).
 #include "sphmap/detect.h"
 
 #include <opencv2/imgproc.hpp>
