@@ -85,3 +85,44 @@ TEST(CropCorpus, RenderedBallMatchesItsTruth) {
 }
 
 } // namespace
+
+namespace {
+
+// Detection as `sphmap crop --hfov` runs it, on 30 cases of seed 2 at 480–800 px (the detector's
+// thresholds were chosen on seed 1). Prints the figures; the bounds are today's measured
+// figures with a margin (a regression guard, not the targets: docs/crop.md gives the targets
+// and the full corpus's figures, from bench_crop_corpus).
+TEST(CropCorpus, DetectionOnAnUnseenCorpus) {
+    auto envs = corpus::builtinEnvironments(SPHMAP_SOURCE_DIR);
+    corpus::CorpusOptions opt;
+    opt.seed = 2;
+    opt.minSide = 480;
+    opt.maxSide = 800;
+    opt.scratchDir = test::scratch("corpus_detect");
+    int n = 0, contrast = 0, within = 0, wrong = 0, refused = 0;
+    for (int i = 0; i < 30; ++i) {
+        const corpus::Case c = corpus::makeCase(envs, opt, i);
+        DetectOptions dopt;
+        dopt.camera = c.camera;
+        auto det = detectBall(c.photo, dopt);
+        ++n;
+        const bool accepted = det.ok() && det->confidence >= 0.5;
+        const double e = det.ok() ? corpus::outlineError(det->outline, c.truth).worst() : 1e9;
+        if (!accepted) ++refused;
+        if (accepted && e > 1.0) {
+            ++wrong;
+            std::printf("confidently wrong: %s: off %.2f px, confidence %.2f\n", c.describe().c_str(), e, det->confidence);
+        }
+        if (c.rimContrast >= 0.4) {
+            ++contrast;
+            within += accepted && e <= 0.25;
+        }
+    }
+    std::printf("corpus seed 2, %d cases: within 0.25 px on %d of the %d with rim contrast >= 40 %%; %d confidently wrong (> 1 px); "
+                "%d refused\n", n, within, contrast, wrong, refused);
+    ASSERT_GT(contrast, 20);
+    EXPECT_GE(double(within) / contrast, 0.12);  // measured 6 of 28 (0.21)
+    EXPECT_LE(wrong, 3);  // measured 1
+}
+
+} // namespace

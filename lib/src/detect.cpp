@@ -1082,7 +1082,8 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         det.doubts.push_back("most of the outline lies outside the frame");
     }
     if (runnerUp > kNearlyAsGood * best.score && best.score > 0) {
-        conf *= 0.6;
+        // Two different outlines that fit about as well: which one is the ball is a guess.
+        conf *= 0.45;
         std::snprintf(buf, sizeof buf, "another circle fits almost as well (score %.2f vs %.2f)", runnerUp, best.score);
         det.doubts.push_back(buf);
     }
@@ -1098,15 +1099,15 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         det.doubts.push_back(buf);
     }
     // A ball's rim band shows the scene behind it compressed (rimCompression): radial contrast
-    // well above tangential. It is judged only where the band holds texture well above the
-    // noise (whose mean |difference| is about 1.13 σ in both directions, and is taken off
-    // both): a plain scene behind the rim confirms nothing either way.
+    // well above tangential (2.2 and more on balls; about 1 on a wrong circle or a bowl's
+    // plain rim). It is judged only where the band holds texture well above the noise (whose
+    // mean |difference| is about 1.13 σ): a plain scene behind the rim, seen through noise,
+    // confirms nothing either way.
     constexpr double kMinRimCompression = 1.8;
     const RimCompression rc = rimCompression(full, det.outline, 720);
     const double floor = 1.13 * fullNoise;
-    const double radialX = rc.radial - floor, tangentialX = rc.texture - floor;
-    det.rimCompression = tangentialX > 0 ? std::max(0.0, radialX) / tangentialX : 0;
-    if (rc.samples > 100 && tangentialX > 2 * floor + 1e-4 && det.rimCompression < kMinRimCompression) {
+    det.rimCompression = rc.ratio;
+    if (rc.samples > 100 && rc.texture > 3 * floor + 1e-4 && det.rimCompression < kMinRimCompression) {
         conf *= 0.45;
         std::snprintf(buf, sizeof buf,
                       "the band just inside the outline is not compressed as a ball's rim is (radial/tangential contrast %.2f, "
