@@ -310,6 +310,25 @@ TEST(CropRender, OffAxisBallThroughTheEllipse) {
     EXPECT_LT(ee.medianDeg, ec.medianDeg);
     EXPECT_LT(eo2.medianDeg, 20.0);
     EXPECT_GT(eo2.medianDeg, 5 * ee.medianDeg);
+
+    // With the true field of view the detector fits the cone itself (what `crop --hfov 50`
+    // does): three parameters instead of the free ellipse's five. The targets: 0.1 px on
+    // the outline, 0.1° median and 0.3° p95 of direction error within 150°.
+    DetectOptions co;
+    co.camera = cam;
+    auto cone = detectBall(photo->image, co);
+    ASSERT_TRUE(cone.ok()) << cone.message();
+    const auto coneK = coneFromOutline(cone->outline, cam);
+    ASSERT_TRUE(coneK);
+    const DirErrors ek = latlongDirectionErrors(dirs->image, MirrorBallPhoto::perspective(512, 512, cam, *coneK), Filter::Area, 150, pov);
+    std::printf("  cone fit: centre off %.3f px, axes %+.3f / %+.3f px, confidence %.2f; latlong median %.4f° p95 %.4f°\n",
+                glm::length(cone->outline.center - trueOutline.center), cone->outline.semiMajor - trueOutline.semiMajor,
+                cone->outline.semiMinor - trueOutline.semiMinor, cone->confidence, ek.medianDeg, ek.p95Deg);
+    EXPECT_GT(cone->confidence, 0.8);
+    EXPECT_LT(glm::length(cone->outline.center - trueOutline.center), 0.1);
+    EXPECT_NEAR(cone->outline.meanRadius(), trueOutline.meanRadius(), 0.1);
+    EXPECT_LT(ek.medianDeg, 0.1);
+    EXPECT_LT(ek.p95Deg, 0.3);
 }
 
 // The source latlong rolled so that it is what the on-axis camera's ball shows (README rule).

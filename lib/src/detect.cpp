@@ -68,19 +68,34 @@ Gray fullView(const Image& img) {
     return g;
 }
 
-// The photo reduced by `scale` (area average of the colour values), then tonemapped.
-Gray reduce(const Image& img, double scale) {
-    const int w = std::max(8, int(std::lround(img.width * scale))), h = std::max(8, int(std::lround(img.height * scale)));
+// The photo reduced by an integer factor k: the mean luminance of each k×k block (the last row
+// and column of blocks hold what the photo has), then tonemapped. One pass over the photo.
+Gray reduce(const Image& img, int k) {
     Gray out;
-    out.w = w;
-    out.h = h;
-    out.v.resize(size_t(w) * size_t(h));
-    cv::Mat src(img.height, img.width, CV_MAKETYPE(CV_32F, img.channels), const_cast<float*>(img.pixels.data()));
-    cv::Mat dst;
-    if (w == img.width && h == img.height) dst = src;
-    else cv::resize(src, dst, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) out.v[size_t(y) * size_t(w) + size_t(x)] = tonemap(dst.ptr<float>(y) + size_t(x) * size_t(img.channels), img.channels);
+    out.w = (img.width + k - 1) / k;
+    out.h = (img.height + k - 1) / k;
+    out.v.assign(size_t(out.w) * size_t(out.h), 0.0f);
+    const int c = img.channels;
+    parallelFor(out.h, 4, 0, [&](int by0, int by1) {
+        std::vector<double> acc(size_t(out.w));
+        for (int by = by0; by < by1; ++by) {
+            std::fill(acc.begin(), acc.end(), 0.0);
+            const int y0 = by * k, y1 = std::min(img.height, y0 + k);
+            for (int y = y0; y < y1; ++y) {
+                const float* p = img.at(0, y);
+                for (int x = 0; x < img.width; ++x, p += c) {
+                    double L = c >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
+                    if (!(L > 0)) L = 0;  // NaN and negatives
+                    acc[size_t(x / k)] += std::min(L, 1e30);
+                }
+            }
+            for (int bx = 0; bx < out.w; ++bx) {
+                const int n = (std::min(img.width, (bx + 1) * k) - bx * k) * (y1 - y0);
+                const float L = float(acc[size_t(bx)] / n);
+                out.v[size_t(by) * size_t(out.w) + size_t(bx)] = tonemap(&L, 1);
+            }
+        }
+    });
     return out;
 }
 
@@ -836,8 +851,11 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     options.reporter.step("detect", 0.0);
     const Gray full = fullView(photo);
     const int longest = std::max(photo.width, photo.height);
-    const double s = std::min(1.0, double(options.coarseSize) / longest);
-    const Gray coarse = reduce(photo, s);
+    // The coarse search's image: reduced by the integer factor that brings the longest side to
+    // coarseSize or under (an exact scale, and one pass over the photo).
+    const int factor = std::max(1, (longest + options.coarseSize - 1) / std::max(16, options.coarseSize));
+    const double s = 1.0 / factor;
+    const Gray coarse = reduce(photo, factor);
     const int minDim = std::min(coarse.w, coarse.h), maxDim = std::max(coarse.w, coarse.h);
     const int rays = std::max(64, options.rays);
 
@@ -856,12 +874,16 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
         for (int y = 0; y < coarse.h; ++y)
             for (int x = 0; x < coarse.w; ++x) g8.at<uint8_t>(y, x) = uint8_t(std::clamp((coarse.at(x, y) - lo) * gain + 0.5f, 0.0f, 255.0f));
         cv::GaussianBlur(g8, g8, cv::Size(0, 0), 1.5);
+        // Hough only proposes: on at most 256 px (its cost grows with edges × centres; the
+        // refinement below starts ±20 % of the radius wide).
+        const double hs = std::min(1.0, 256.0 / maxDim);
+        if (hs < 1) cv::resize(g8, g8, cv::Size(std::max(8, int(std::lround(coarse.w * hs))), std::max(8, int(std::lround(coarse.h * hs)))), 0, 0, cv::INTER_AREA);
         // Two Canny thresholds: the strong edges first, then the faint ones.
         for (const auto& [high, votes] : {std::pair{60.0, 20.0}, std::pair{25.0, 16.0}}) {
             std::vector<cv::Vec3f> circles;
-            cv::HoughCircles(g8, circles, cv::HOUGH_GRADIENT, 1.0, minDim * 0.05, high, votes, int(minDim * 0.08), int(maxDim * 0.6));
+            cv::HoughCircles(g8, circles, cv::HOUGH_GRADIENT, 1.0, hs * minDim * 0.05, high, votes, int(hs * minDim * 0.08), int(hs * maxDim * 0.6));
             for (size_t i = 0, added = 0; i < circles.size() && added < 14; ++i) {
-                const BallOutline c = BallOutline::circle(Vec2(circles[i][0], circles[i][1]), circles[i][2]);
+                const BallOutline c = BallOutline::circle(Vec2(circles[i][0], circles[i][1]) / hs, circles[i][2] / hs);
                 bool dup = false;
                 for (const auto& o : cands) dup = dup || similar(o, c, 0.03);
                 if (dup) continue;
@@ -1069,7 +1091,9 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     // generated corpus (bench_crop_corpus, seed 1), where they separate the fits within 1 px
     // from the others.
     const double spread = det.residualRmsPx / tol;
-    if (spread > 0.33 && det.tightFraction < 0.45 && det.rimAgreement < 0.35) {
+    // Judged where a pixel matters: on balls under 500 px in radius (a pixel is then over 0.2 %
+    // of R, over 0.1° of direction at the centre); the corpus's balls are 40–640 px.
+    if (R < 500 && spread > 0.33 && det.tightFraction < 0.45 && det.rimAgreement < 0.35) {
         conf *= 0.45;
         std::snprintf(buf, sizeof buf,
                       "the edge points scatter about the outline (RMS %.2f px, %.0f %% of the rays within %.1f px): it may be a "
