@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
     opt.seed = seed;
     opt.minSide = minSide;
     opt.maxSide = maxSide;
-    opt.scratchDir = keep.empty() ? "bench_crop_corpus_tmp" : keep;
+    opt.scratchDir = keep.empty() ? (std::filesystem::temp_directory_path() / "bench_crop_corpus").string() : keep;
     opt.keepFiles = !keep.empty();
     std::FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
     if (out) std::fprintf(out, "index,environment,background,stand,hand,hdr,jpeg,hfov,distance,off_axis,radius,in_frame,rim_contrast,"

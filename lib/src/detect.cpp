@@ -851,9 +851,9 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     options.reporter.step("detect", 0.0);
     const Gray full = fullView(photo);
     const int longest = std::max(photo.width, photo.height);
-    // The coarse search's image: reduced by the integer factor that brings the longest side to
-    // coarseSize or under (an exact scale, and one pass over the photo).
-    const int factor = std::max(1, (longest + options.coarseSize - 1) / std::max(16, options.coarseSize));
+    // The coarse search's image: reduced by the integer factor that brings the longest side
+    // nearest to coarseSize (an exact scale, and one pass over the photo).
+    const int factor = std::max(1, int(std::lround(double(longest) / std::max(16, options.coarseSize))));
     const double s = 1.0 / factor;
     const Gray coarse = reduce(photo, factor);
     const int minDim = std::min(coarse.w, coarse.h), maxDim = std::max(coarse.w, coarse.h);
@@ -1091,9 +1091,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     // generated corpus (bench_crop_corpus, seed 1), where they separate the fits within 1 px
     // from the others.
     const double spread = det.residualRmsPx / tol;
-    // Judged where a pixel matters: on balls under 500 px in radius (a pixel is then over 0.2 %
-    // of R, over 0.1° of direction at the centre); the corpus's balls are 40–640 px.
-    if (R < 500 && spread > 0.33 && det.tightFraction < 0.45 && det.rimAgreement < 0.35) {
+    if (spread > 0.33 && det.tightFraction < 0.45 && det.rimAgreement < 0.35) {
         conf *= 0.45;
         std::snprintf(buf, sizeof buf,
                       "the edge points scatter about the outline (RMS %.2f px, %.0f %% of the rays within %.1f px): it may be a "
