@@ -90,8 +90,8 @@ namespace {
 
 // Detection as `sphmap crop --hfov` runs it, on 30 cases of seed 2 at 480–800 px (the detector's
 // thresholds were chosen on seed 1). Prints the figures; the bounds are today's measured
-// figures with a margin (a regression guard, not the targets: docs/crop.md gives the targets
-// and the full corpus's figures, from bench_crop_corpus).
+// figures with a margin (a regression guard, not the targets of 95 % and 0.5 %, which
+// are not met: docs/crop.md gives the full corpus's figures, from bench_crop_corpus).
 TEST(CropCorpus, DetectionOnAnUnseenCorpus) {
     auto envs = corpus::builtinEnvironments(SPHMAP_SOURCE_DIR);
     corpus::CorpusOptions opt;
@@ -121,7 +121,7 @@ TEST(CropCorpus, DetectionOnAnUnseenCorpus) {
     std::printf("corpus seed 2, %d cases: within 0.25 px on %d of the %d with rim contrast >= 40 %%; %d confidently wrong (> 1 px); "
                 "%d refused\n", n, within, contrast, wrong, refused);
     ASSERT_GT(contrast, 20);
-    EXPECT_GE(double(within) / contrast, 0.12);  // measured 6 of 28 (0.21)
+    EXPECT_GE(double(within) / contrast, 0.12);  // measured 5 of 28 (0.18)
     EXPECT_LE(wrong, 3);  // measured 1
 }
 

@@ -184,6 +184,18 @@ double median(std::vector<double> v) {
     return v[m];
 }
 
+// Tukey biweights of residuals e, the scale their MAD (at least minScale).
+void tukeyWeights(const std::vector<double>& e, double minScale, std::vector<double>& w) {
+    std::vector<double> ae(e.size());
+    for (size_t i = 0; i < e.size(); ++i) ae[i] = std::abs(e[i]);
+    const double cT = 4.685 * std::max(minScale, 1.4826 * median(ae));
+    w.resize(e.size());
+    for (size_t i = 0; i < e.size(); ++i) {
+        const double q = e[i] / cT;
+        w[i] = std::abs(q) < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
+    }
+}
+
 // Geometric circle fit from a start, with Tukey weights (IRLS + Gauss–Newton).
 std::optional<BallOutline> robustCircle(const std::vector<Vec2>& pts, BallOutline start, double minScale,
                                         std::vector<double>* residuals) {
@@ -195,14 +207,7 @@ std::optional<BallOutline> robustCircle(const std::vector<Vec2>& pts, BallOutlin
     };
     for (int outer = 0; outer < 12; ++outer) {
         computeResiduals();
-        std::vector<double> ae(e.size());
-        for (size_t i = 0; i < e.size(); ++i) ae[i] = std::abs(e[i]);
-        const double scale = std::max(minScale, 1.4826 * median(ae));
-        const double cT = 4.685 * scale;
-        for (size_t i = 0; i < e.size(); ++i) {
-            const double q = e[i] / cT;
-            w[i] = std::abs(q) < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
-        }
+        tukeyWeights(e, minScale, w);
         for (int gn = 0; gn < 4; ++gn) {
             double A[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, b[3] = {0, 0, 0};
             for (size_t i = 0; i < pts.size(); ++i) {
@@ -395,14 +400,7 @@ std::optional<BallOutline> robustCone(const std::vector<Vec2>& pts, const BallOu
     std::vector<double> e(pts.size()), w(pts.size(), 1.0);
     for (int outer = 0; outer < 8; ++outer) {
         for (size_t i = 0; i < pts.size(); ++i) e[i] = ellipseResidual(cur, pts[i]);
-        std::vector<double> ae(e.size());
-        for (size_t i = 0; i < e.size(); ++i) ae[i] = std::abs(e[i]);
-        const double scale = std::max(minScale, 1.4826 * median(ae));
-        const double cT = 4.685 * scale;
-        for (size_t i = 0; i < e.size(); ++i) {
-            const double q = e[i] / cT;
-            w[i] = std::abs(q) < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
-        }
+        tukeyWeights(e, minScale, w);
         auto next = fitCone(pts, *cone, cam, w);
         if (!next) return std::nullopt;
         cone = next;
