@@ -1,7 +1,8 @@
 // Finding the mirror ball: coarse candidates (Hough circles on a reduced image, plus
 // frame-centred guesses for pre-cropped balls), each refined on the reduced image by edge
-// points along rays and a robust fit; the best one refined again at full resolution with
-// sub-pixel edge points (Hough only to initialise; docs/crop.md).
+// points along rays and a robust fit (the cone where the camera is known, else a circle) and
+// scored by the contrast across it; the chosen one refined again at full resolution with
+// sub-pixel edge points and the rim model (docs/crop.md, "Finding the ball").
 #include "sphmap/detect.h"
 
 #include <opencv2/imgproc.hpp>
@@ -9,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <numbers>
 
 #include "sphmap/parallel.h"

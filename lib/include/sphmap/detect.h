@@ -1,7 +1,9 @@
 #pragma once
 // Finding the mirror ball in a photo: a coarse search (OpenCV's Hough circles plus a few
-// frame-centred guesses), then sub-pixel edge points along rays from the centre and a robust
-// geometric circle (or ellipse) fit, with a confidence that says when not to trust it.
+// frame-centred guesses, scored by the contrast across each outline), then sub-pixel edge
+// points along rays from the centre and a robust fit of the ball's perspective silhouette (the
+// cone, where the camera is known), a circle or a free ellipse, with a confidence that says
+// when not to trust it and the other candidates to choose from.
 #include <optional>
 #include <string>
 #include <vector>
