@@ -426,7 +426,10 @@ TEST(CliProgress, PipesGetPlainLinesTerminalsTheBar) {
         std::printf("script(1) not found: the terminal half is not checked\n");
         return;
     }
-    const auto tty = test::run("script -qec \"" + std::string(SPHMAP_BIN) + " " + args + "\" /dev/null");
+    // LeakSanitizer's tracer cannot run under script(1)'s pseudo-terminal (it dies with "Tracer
+    // caught signal 11"), so the sanitizer build checks leaks everywhere but here.
+    const auto tty = test::run("ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" script -qec \"" +
+                               std::string(SPHMAP_BIN) + " " + args + "\" /dev/null");
     ASSERT_EQ(tty.exitCode, 0) << tty.output;
     if (resampleSeconds >= 1.2) {
         EXPECT_NE(tty.output.find('\r'), std::string::npos);
