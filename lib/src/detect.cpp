@@ -798,7 +798,6 @@ std::pair<double, double> concentricRival(const RingSupport& rs, double minSepar
 struct RimCompression {
     double ratio = 0;
     double texture = 0;  // mean |tangential difference|
-    double radial = 0;   // mean |radial difference|
     int samples = 0;
 };
 
@@ -822,7 +821,6 @@ RimCompression rimCompression(const Gray& g, const BallOutline& o, int rays) {
     rc.samples = n;
     if (n > 0) {
         rc.texture = gt / n;
-        rc.radial = gr / n;
         rc.ratio = gt > 0 ? gr / gt : 0;
     }
     return rc;
@@ -899,11 +897,7 @@ Result<BallDetection> detectBall(const Image& photo, const DetectOptions& option
     const double cSigma = 1.0, cStep = 0.5, cTol = 1.5;
     const double cNoise = noiseLevel(coarse);
     std::optional<PinholeCamera> coarseCam;
-    if (options.camera) {
-        const double sx = double(coarse.w) / photo.width, sy = double(coarse.h) / photo.height;
-        coarseCam = PinholeCamera{options.camera->focalPx * 0.5 * (sx + sy),
-                                  Vec2(options.camera->principalPoint.x * sx, options.camera->principalPoint.y * sy)};
-    }
+    if (options.camera) coarseCam = PinholeCamera{options.camera->focalPx * s, options.camera->principalPoint * s};
     std::vector<Fit> fits;
     for (const auto& c : cands) {
         const double r = c.meanRadius();

@@ -16,7 +16,8 @@
 namespace sphmap {
 
 struct DetectOptions {
-    /// Longest side of the reduced image the coarse search runs on.
+    /// Longest side of the reduced image the coarse search runs on (the photo is reduced by the
+    /// integer factor that comes nearest).
     int coarseSize = 512;
     /// Rays from the centre on which edge points are looked for.
     int rays = 720;
