@@ -17,3 +17,24 @@ foreach(src ${SPHMAP_TESTS})
 endforeach()
 target_link_libraries(test_crop_corpus PRIVATE sphmap_crop_corpus)
 target_link_libraries(test_crop_acquisition PRIVATE sphmap_crop_corpus)
+
+# test_chain reads the prefiltered chains back as their users do: through OpenImageIO's
+# TextureSystem, and (KTX2) with ktx-parse from npm, a reader sphmap did not write, under Node.
+# ktx-parse is pinned in tests/ktx/package-lock.json and installed by `npm ci` into the build
+# tree when test_chain is built; no node, npm or registry is a configure or build error.
+find_program(SPHMAP_NODE node REQUIRED)
+find_program(SPHMAP_NPM npm REQUIRED)
+set(SPHMAP_KTX_CHECK_DIR ${CMAKE_BINARY_DIR}/ktx-check)
+foreach(f package.json package-lock.json check_ktx2.mjs)
+  configure_file(ktx/${f} ${SPHMAP_KTX_CHECK_DIR}/${f} COPYONLY)
+endforeach()
+add_custom_command(OUTPUT ${SPHMAP_KTX_CHECK_DIR}/npm-ci.stamp
+  COMMAND ${SPHMAP_NPM} ci --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${SPHMAP_KTX_CHECK_DIR}/npm-ci.stamp
+  WORKING_DIRECTORY ${SPHMAP_KTX_CHECK_DIR}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ktx/package.json ${CMAKE_CURRENT_SOURCE_DIR}/ktx/package-lock.json
+  COMMENT "npm ci: ktx-parse for test_chain (into ${SPHMAP_KTX_CHECK_DIR})")
+add_custom_target(sphmap_ktx_check DEPENDS ${SPHMAP_KTX_CHECK_DIR}/npm-ci.stamp)
+add_dependencies(test_chain sphmap_ktx_check)
+target_link_libraries(test_chain PRIVATE OpenImageIO::OpenImageIO)
+target_compile_definitions(test_chain PRIVATE SPHMAP_NODE="${SPHMAP_NODE}" SPHMAP_KTX_CHECK_DIR="${SPHMAP_KTX_CHECK_DIR}")

@@ -2,11 +2,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
+#include "chain_output.h"
 #include "command.h"
 #include "sphmap/blur.h"
 #include "sphmap/kernel.h"
+#include "sphmap/mip_chain.h"
 
 namespace sphmap::cli {
 namespace {
@@ -18,7 +21,7 @@ struct BlurArgs {
     std::string input, output, to, from, size, method = "auto", sigma, sigmas;
     // NaN = not given (so that --phong 0 or --phong -5 is an error, not an absent option).
     double imageSigma = kUnset, kappa = kUnset, phong = kUnset, blinn = kUnset, ggx = kUnset, maxError = 0.005, tail = 0;
-    bool irradiance = false;
+    bool irradiance = false, mips = false;
     int levels = 0;
     InputOptions in;
     OutputOptions out;
@@ -93,6 +96,99 @@ std::vector<std::unique_ptr<Kernel>> kernelsFrom(const BlurArgs& a, BlurOptions&
     return kernels;
 }
 
+/// --mips: the chain as the mip levels of one file (docs/blur.md, "Prefiltered chains"). The
+/// levels are blurred at the full size (sharing reduced maps, exactly as --levels writes them),
+/// then each is reduced to its mip size by the solid-angle mean over the texels it covers.
+int runMips(const BlurArgs& a, BlurOptions& options, const std::vector<std::unique_ptr<Kernel>>& kernels) {
+    const std::string cmd = "blur";
+    if (a.levels == 0) throw UsageError("--mips: needs a roughness chain, --levels N (N ≥ 2)");
+    if (a.levels < 2) throw UsageError("--mips: needs at least 2 levels, got --levels " + std::to_string(a.levels));
+    if (levelPath(a.output, 0))
+        throw UsageError("-o: --mips writes one file (chain.exr or chain.ktx2), not a pattern: '" + a.output + "'");
+    const bool ktx2 = isKtx2Path(a.output);
+    std::string ext = std::filesystem::path(a.output).extension().string();
+    for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (!ktx2 && ext != ".exr")
+        throw UsageError("-o: --mips writes OpenEXR (.exr) or KTX2 (.ktx2), got '" + a.output + "'");
+    if (a.to.empty()) throw UsageError("--mips: say the layout of the chain: --to cube or --to latlong");
+    const Layout to = layoutOption(a.to, "--to");
+    if (to != Layout::CubeStrip && to != Layout::LatLong)
+        throw UsageError("--to: a mip-mapped chain is a cube or a latlong (--to cube, --to latlong), got '" + a.to + "'");
+    if (ktx2 && to != Layout::CubeStrip) throw UsageError("--to: a .ktx2 chain is a cube map: use --to cube (got '" + a.to + "')");
+    std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
+    if (size)
+        if (Status s = checkMipBase(to, *size); !s) throw UsageError("--size: " + s.message());
+    if (!a.from.empty()) layoutOption(a.from, "--from");
+
+    LoadedImage loaded = loadInput(a.input, a.in, cmd);
+    refuseOverwritingInputs(a.output, {a.input});
+    const Layout from = resolveLayout(loaded, a.from, cmd);
+    auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
+    if (!srcProj) throw UsageError(srcProj.message());
+    // Without --size: the power of two nearest to the size that keeps the input's resolution.
+    const glm::ivec2 base = size ? *size : nearestMipBase(to, matchingSize(from, loaded.image.width, loaded.image.height, to));
+    const int usable = layoutMipCount(to, base);
+    if (a.levels > usable)
+        throw UsageError("--levels: " + std::to_string(a.levels) + " levels do not fit the mips of a " + std::string(layoutName(to)) +
+                         " of " + std::to_string(base.x) + "×" + std::to_string(base.y) + " (at most " + std::to_string(usable) +
+                         "); choose a larger --size or fewer levels");
+    auto dstProj = makeProjection(to, base.x, base.y);
+    if (!dstProj) throw UsageError("--size: " + dstProj.message());
+
+    options.threads = globals().threads;
+    options.reporter = makeReporter(cmd);
+    std::vector<BlurStats> stats;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto full = blurChain(loaded.image, **srcProj, kernels, **dstProj, options, &stats);
+    if (!full) throw RuntimeError(full.message() + " (" + a.input + ")");
+    // KTX2 holds the prefiltered levels only; OpenEXR's MIPMAP_LEVELS mode needs every level down
+    // to 1×1, and the ones past the chain repeat its last (roughest) level at their size.
+    const int mipCount = ktx2 ? a.levels : fullMipCount(base);
+    std::vector<Image> mips;
+    for (int l = 0; l < mipCount; ++l) {
+        auto level = downsampleToMip((*full)[size_t(std::min(l, a.levels - 1))], to, l);
+        if (!level) throw RuntimeError(level.message());
+        mips.push_back(std::move(*level));
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    const std::vector<double> alpha = chainRoughness(a.levels, mipCount);
+    std::string alphaList;
+    for (double v : alpha) {
+        char item[32];
+        std::snprintf(item, sizeof item, "%s%.6g", alphaList.empty() ? "" : " ", v);
+        alphaList += item;
+    }
+    const std::vector<std::pair<std::string, std::string>> attributes = {
+        {"sphmap:roughness", alphaList},
+        {"sphmap:roughnessRule", chainRoughnessRule(a.levels)},
+        {"sphmap:prefilteredLevels", std::to_string(a.levels)}};
+    if (ktx2) {
+        writeKtx2Output(a.output, mips, a.out, {a.input}, cmd, attributes);
+    } else {
+        MipChainWriteOptions wo;
+        wo.half = a.out.half;
+        wo.layout = to;
+        wo.attributes = attributes;
+        wo.reporter.warn = [cmd](const std::string& s) { warn(cmd, s); };
+        if (Status s = writeMipChainExr(a.output, mips, wo); !s) throw RuntimeError(s.message());
+    }
+    for (int l = 0; l < mipCount; ++l) {
+        char line[256];
+        const BlurStats& s = stats[size_t(std::min(l, a.levels - 1))];
+        std::snprintf(line, sizeof line, "%s: mip %d, %d×%d, GGX alpha %.4g%s", a.output.c_str(), l, mips[size_t(l)].width,
+                      mips[size_t(l)].height, alpha[size_t(l)],
+                      l >= a.levels ? " (past the chain: its last level, smaller)" : s.tier == "copy" ? " (the sharp map)" : "");
+        note(cmd, line);
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "%s %d×%d → %s %d×%d, %d levels in %d mips (%s), %.3f s", std::string(layoutName(from)).c_str(),
+                  loaded.image.width, loaded.image.height, std::string(layoutName(to)).c_str(), base.x, base.y, a.levels, mipCount,
+                  ktx2 ? (a.out.half ? "KTX2 RGBA16F" : "KTX2 RGBA32F") : (a.out.half ? "OpenEXR half" : "OpenEXR float"), seconds);
+    note(cmd, line);
+    return kExitOk;
+}
+
 int runBlur(const BlurArgs& a) {
     const std::string cmd = "blur";
     BlurOptions options;
@@ -104,6 +200,10 @@ int runBlur(const BlurArgs& a) {
     }
     const auto kernels = kernelsFrom(a, options);
     const bool chain = kernels.size() > 1 || a.levels > 0 || !a.sigmas.empty();
+    const bool ktx2 = isKtx2Path(a.output);
+    if (a.mips) return runMips(a, options, kernels);
+    if (ktx2)
+        throw UsageError("-o: a .ktx2 output is a prefiltered cube chain: give --levels N --mips --to cube (got '" + a.output + "')");
     if (chain && kernels.size() > 1 && !levelPath(a.output, 0))
         throw UsageError("-o: a chain of " + std::to_string(kernels.size()) +
                          " levels needs a pattern with one %d such as glossy_%d.exr, got '" + a.output + "'");
@@ -181,6 +281,9 @@ std::function<int()> setupBlur(CLI::App& app) {
                    "The lecture's method: a 2-D Gaussian of σ pixels on the output image (approximate: ignores the "
                    "projection); another input layout is converted to --to first, then blurred");
     app.add_option("--levels", a->levels, "A chain of N GGX levels, sharp to rough: α = (level/(N−1))² (cmgen's schedule)");
+    app.add_flag("--mips", a->mips,
+                 "With --levels: write the chain as the mip levels of one file, -o chain.exr (tiled, mip-mapped "
+                 "OpenEXR) or chain.ktx2 (KTX2 cube); needs --to cube or --to latlong");
     app.add_option("--sigmas", a->sigmas, "A chain of Gaussian levels with these σ in degrees: 1,2,4,8");
     app.add_option("--method", a->method,
                    "auto (cheapest tier meeting --max-error), exact (the reference), fast, image (the lecture's)")
@@ -196,6 +299,8 @@ std::function<int()> setupBlur(CLI::App& app) {
   sphmap blur probe.exr -o glossy.exr --sigma 8
   sphmap blur probe.exr -o rough.exr --ggx 0.3 --to cube --size 256
   sphmap blur probe.exr -o glossy_%d.exr --levels 6
+  sphmap blur probe.exr -o chain.exr --levels 6 --mips --to cube      (one mip-mapped EXR)
+  sphmap blur probe.exr -o chain.ktx2 --levels 5 --mips --to cube --half   (KTX2, RGBA16F)
   sphmap blur probe.exr -o lecture.exr --image-sigma 20      (the lecture's image-space blur)
   sphmap blur env.hdr -o irradiance.exr --irradiance --to latlong --size 64)");
     return [a] { return runBlur(*a); };

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "chain_output.h"
 #include "command.h"
 #include "sphmap/resample.h"
 
@@ -26,10 +27,20 @@ int runConvert(const ConvertArgs& a) {
     if (a.sizeGiven && a.size.empty()) badValue("--size", a.size, "empty", "N or WxH, whole numbers from 1 to 65536");
     if (toGiven) sizeOption(a.size, layoutOption(a.to, "--to"), "--size");  // reject bad values before reading
     if (!a.from.empty()) layoutOption(a.from, "--from");  // reject a bad name before reading
+    const bool ktx2 = isKtx2Path(a.output);
+    if (ktx2 && toGiven && layoutOption(a.to, "--to") != Layout::CubeStrip)
+        throw UsageError("-o: a .ktx2 output is a cube map: use --to cube (got --to " + a.to + ")");
 
     LoadedImage loaded = loadInput(a.input, a.in, cmd);
     const Layout from = resolveLayout(loaded, a.from, cmd);
     const Layout to = toGiven ? layoutOption(a.to, "--to") : from;
+    if (ktx2 && to != Layout::CubeStrip)
+        throw UsageError("-o: a .ktx2 output is a cube map; the input is a " + std::string(layoutName(from)) + ": add --to cube");
+    // KTX2 (a cube, faces in Vulkan's order and orientation) or any format writeImage knows.
+    auto emit = [&](const Image& image) {
+        if (ktx2) writeKtx2Output(a.output, {image}, a.out, {a.input}, cmd);
+        else writeOutput(a.output, image, to, a.out, {a.input}, cmd);
+    };
     const std::optional<glm::ivec2> size = sizeOption(a.size, to, "--size");
     auto srcProj = makeProjection(from, loaded.image.width, loaded.image.height);
     if (!srcProj) throw UsageError(srcProj.message());
@@ -55,7 +66,7 @@ int runConvert(const ConvertArgs& a) {
                 }
             out = std::move(withAlpha);
         }
-        writeOutput(a.output, out, to, a.out, {a.input}, cmd);
+        emit(out);
         note(cmd, std::string(layoutName(from)) + " " + std::to_string(outSize.x) + "×" + std::to_string(outSize.y) +
                       ", layout and size kept (no resampling) → " + a.output);
         return kExitOk;
@@ -75,7 +86,7 @@ int runConvert(const ConvertArgs& a) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats.negativeClamped)
         note(cmd, std::to_string(stats.negativeClamped) + " bicubic samples undershot below 0 and were clamped to their smallest neighbour");
-    writeOutput(a.output, *result, to, a.out, {a.input}, cmd);
+    emit(*result);
     char line[256];
     std::snprintf(line, sizeof line, "%s %d×%d → %s %d×%d, %s, %.3f s", std::string(layoutName(from)).c_str(),
                   loaded.image.width, loaded.image.height, std::string(layoutName(to)).c_str(), outSize.x, outSize.y,
@@ -87,7 +98,7 @@ int runConvert(const ConvertArgs& a) {
 std::function<int()> setupConvert(CLI::App& app) {
     auto a = std::make_shared<ConvertArgs>();
     app.add_option("input", a->input, "Input map (EXR, HDR, PNG, JPEG, TIFF; *_px.ext reads six face files)")->required();
-    app.add_option("-o,--output", a->output, "Output file (the format follows the extension)")->required();
+    app.add_option("-o,--output", a->output, "Output file (the format follows the extension; .ktx2: a cube map, RGBA32F or with --half RGBA16F)")->required();
     app.add_option("--to", a->to,
                    "Output layout: " + layoutNameList() + " (default: the input's, and its size: a plain format change)");
     app.add_option("--from", a->from, "Input layout (default: the file's envmap attribute, else a guess from the aspect ratio)");
@@ -106,7 +117,8 @@ std::function<int()> setupConvert(CLI::App& app) {
   sphmap convert probe.exr -o probe.png --to latlong --exposure -1       (a PNG preview)
   sphmap convert env.hdr -o cube.exr --to cube --filter bicubic --rotate 180,0,0
   sphmap convert env.exr -o sky.exr --to faces      (writes sky_px.exr ... sky_nz.exr)
-  sphmap convert probe.exr -o probe.png              (same layout and size: a format change))");
+  sphmap convert probe.exr -o probe.png              (same layout and size: a format change)
+  sphmap convert env.exr -o env.ktx2 --to cube --size 256 --half   (KTX2 cube, RGBA16F))");
     return [a] { return runConvert(*a); };
 }
 

@@ -101,7 +101,7 @@ void checkInputOptions(const InputOptions& options) {
 }
 
 void addOutputOptions(CLI::App& app, OutputOptions& o) {
-    app.add_flag("--half", o.half, "Write EXR as half float (values beyond ±65504 are clamped and reported)");
+    app.add_flag("--half", o.half, "Write EXR as half float, KTX2 as RGBA16F (values beyond ±65504 are clamped and reported)");
     app.add_option("--exposure", o.exposure, "Exposure in stops applied to PNG/JPEG previews")
         ->check(finiteNumber())
         ->check(CLI::Range(-64.0, 64.0))

@@ -13,11 +13,13 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sphmap::iomod {
 
 /// Bump whenever a struct below or the Table changes.
-constexpr int kAbiVersion = 1;
+constexpr int kAbiVersion = 2;
 
 /// A file's header, as OIIO reports it.
 struct Header {
@@ -46,6 +48,19 @@ struct WriteRequest {
 
 enum class WriteResult { Ok = 0, UnknownFormat, OpenFailed, WriteFailed };
 
+/// A tiled, mip-mapped file (OpenEXR): levels[0] the largest, each level OpenEXR's rounded-down
+/// half of the one before, every level present (OpenEXR's MIPMAP_LEVELS mode needs them all).
+struct MipWriteRequest {
+    int channels = 0;
+    SampleType type = SampleType::Float;
+    int tileSize = 64;
+    std::vector<int> widths, heights;
+    std::vector<const float*> pixels;  ///< interleaved, one pointer per level
+    std::string sphmapLayout;          ///< "" = no "sphmap:layout" attribute
+    std::string textureFormat;         ///< "" = none; else OpenEXR's envmap attribute follows it
+    std::vector<std::pair<std::string, std::string>> attributes;  ///< extra string attributes
+};
+
 struct Table {
     int abiVersion;
     size_t tableSize;  ///< sizeof(Table) as the module was built
@@ -64,6 +79,12 @@ struct Table {
     WriteResult (*writeFile)(const char* path, const WriteRequest* request, const float* pixels, std::string* error);
     /// Reads a just-written file back completely; false with the message when it is not whole.
     bool (*verifyFile)(const char* path, int width, int height, std::string* error);
+
+    /// Writes a tiled, mip-mapped file whole (as writeFile does).
+    WriteResult (*writeMipmappedFile)(const char* path, const MipWriteRequest* request, std::string* error);
+    /// Reads every level of a just-written mip-mapped file back; false with the message when
+    /// a level is missing, has the wrong size or does not read.
+    bool (*verifyMipmappedFile)(const char* path, const MipWriteRequest* request, std::string* error);
 };
 
 /// The table, or nullptr with the message (naming the module path and dlerror()) in *error.

@@ -168,7 +168,85 @@ bool verifyFile(const char* path, int width, int height, std::string* error) try
     return false;
 }
 
-const Table kTable = {kAbiVersion, sizeof(Table), openInput, readInput, closeInput, canWrite, writeFile, verifyFile};
+WriteResult writeMipmappedFile(const char* path, const MipWriteRequest* r, std::string* error) try {
+    auto out = ImageOutput::create(path);
+    if (!out) {
+        *error = oiioError("");
+        return WriteResult::UnknownFormat;
+    }
+    if (!out->supports("tiles") || !out->supports("mipmap")) {
+        *error = std::string("the ") + out->format_name() + " writer cannot write mip-mapped files";
+        return WriteResult::UnknownFormat;
+    }
+    const TypeDesc type = r->type == SampleType::Half ? TypeDesc::HALF : TypeDesc::FLOAT;
+    bool ok = true;
+    for (size_t l = 0; l < r->pixels.size() && ok; ++l) {
+        ImageSpec spec(r->widths[l], r->heights[l], r->channels, type);
+        if (r->channels == 4) spec.alpha_channel = 3;
+        spec.tile_width = spec.tile_height = r->tileSize;
+        spec.attribute("compression", "zip");
+        // A texture format makes OIIO write MIPMAP_LEVELS, sizes rounded down: level l is max(1, ⌊size / 2^l⌋).
+        if (!r->sphmapLayout.empty()) spec.attribute("sphmap:layout", r->sphmapLayout);
+        if (!r->textureFormat.empty()) spec.attribute("textureformat", r->textureFormat);
+        for (const auto& [name, value] : r->attributes) spec.attribute(name, value);
+        spec.attribute("Software", "sphmap");
+        if (!out->open(path, spec, l == 0 ? ImageOutput::Create : ImageOutput::AppendMIPLevel)) {
+            *error = trimmed(out->geterror());
+            if (error->empty()) *error = oiioError("open failed");
+            return WriteResult::OpenFailed;
+        }
+        ok = out->write_image(TypeDesc::FLOAT, r->pixels[l]);
+    }
+    ok = out->close() && ok;
+    std::string writerError = trimmed(out->geterror());
+    out.reset();  // flushes the last bytes (see writeFile)
+    if (!ok) {
+        *error = writerError.empty() ? oiioError("write failed") : writerError;
+        return WriteResult::WriteFailed;
+    }
+    return WriteResult::Ok;
+} catch (const std::exception& e) {
+    *error = exceptionText(e.what());
+    return WriteResult::WriteFailed;
+}
+
+bool verifyMipmappedFile(const char* path, const MipWriteRequest* r, std::string* error) try {
+    auto in = ImageInput::open(path);
+    if (!in) {
+        *error = "the written file does not read back: " + oiioError("unreadable");
+        return false;
+    }
+    for (size_t l = 0; l < r->widths.size(); ++l) {
+        if (!in->seek_subimage(0, int(l))) {
+            *error = "the written file lacks mip level " + std::to_string(l);
+            return false;
+        }
+        const ImageSpec& spec = in->spec();
+        if (spec.width != r->widths[l] || spec.height != r->heights[l]) {
+            *error = "mip level " + std::to_string(l) + " of the written file has the wrong size";
+            return false;
+        }
+        std::vector<float> pixels(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+        const bool ok = in->read_image(0, int(l), 0, spec.nchannels, TypeDesc::FLOAT, pixels.data());
+        const std::string err = in->geterror();
+        if (!ok || !err.empty()) {
+            *error = "mip level " + std::to_string(l) + " of the written file does not read back: " +
+                     (err.empty() ? oiioError("read failed") : err.substr(0, err.find('\n')));
+            return false;
+        }
+    }
+    if (in->seek_subimage(0, int(r->widths.size()))) {
+        *error = "the written file has more mip levels than were written";
+        return false;
+    }
+    return true;
+} catch (const std::exception& e) {
+    *error = "the written file does not read back: " + exceptionText(e.what());
+    return false;
+}
+
+const Table kTable = {kAbiVersion, sizeof(Table), openInput, readInput, closeInput, canWrite, writeFile, verifyFile,
+                      writeMipmappedFile, verifyMipmappedFile};
 
 } // namespace
 
