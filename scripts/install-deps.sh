@@ -10,3 +10,6 @@ apt-get install -y -qq --no-install-recommends \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 mesa-utils xvfb xauth \
   >/dev/null
+# Node and npm: test_chain reads the KTX2 files back with ktx-parse from npm (tests/ktx/). NodeSource's
+# nodejs bundles npm; Debian's nodejs needs the npm package beside it.
+command -v npm >/dev/null 2>&1 || apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
