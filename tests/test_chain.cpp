@@ -100,9 +100,11 @@ Imath::V3f perpendicular(const Imath::V3f& r) {
     return r.cross(axis).normalized();
 }
 
-// The tolerance of every comparison with a separately written level: 1e-3 relative (the issue's
-// bound). What is left between them is float rounding (1e-7) and, for environment() lookups, the
-// bilinear weights OIIO computes in float from atan2 at a texel centre (measured ≤ 1.3e-5).
+// The tolerance of every comparison with a separately written level: 1e-3 relative (the bound
+// the chain is held to). What is left between them is float rounding (1e-7) and, for
+// environment() lookups, the bilinear weights OIIO computes in float (below). Relative to the
+// value, but never to less than 1e-6 of the level's mean |value|: the courtyard has texels near
+// 0 (and a few negative ones, kept), where a relative error means nothing.
 constexpr double kRelative = 1e-3;
 
 TEST(Chain, ExrLatLongThroughTextureSystemEnvironment) {
@@ -288,9 +290,13 @@ void compareWithCube(const KtxRead& k, const std::string& exr, int levels, doubl
             const int x = std::min(n - 1, int(std::floor(p->x))), y = std::min(6 * n - 1, int(std::floor(p->y)));
             const float* v = ref.at(x, y);
             for (int c = 0; c < 3; ++c) {
-                const double err = std::abs(double(rec[3 + c]) - v[c]) / std::max(std::abs(double(v[c])), 1e-30);
-                worst = std::max(worst, err);
-                ASSERT_LE(err, tolerance) << what << " level " << l << " texel " << t << " channel " << c << ": ktx " << rec[3 + c]
+                // `tolerance` relative, plus half of half's subnormal spacing 2^-24 (values below
+                // 6.1e-5 lose relative precision in RGBA16F; 0 for RGBA32F).
+                const double absolute = tolerance > 1e-6 ? std::ldexp(1.0, -25) : 0.0;
+                const double diff = std::abs(double(rec[3 + c]) - v[c]);
+                const double err = diff / std::max(std::abs(double(v[c])), 1e-30);
+                if (std::abs(v[c]) >= std::ldexp(1.0, -14)) worst = std::max(worst, err);  // normal halves
+                ASSERT_LE(diff, tolerance * std::abs(double(v[c])) + absolute) << what << " level " << l << " texel " << t << " channel " << c << ": ktx " << rec[3 + c]
                                           << " vs exr " << v[c];
             }
             ASSERT_EQ(rec[6], 1.0f) << what << ": alpha of an RGB map";
