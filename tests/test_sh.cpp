@@ -281,6 +281,13 @@ TEST(ShConventions, FilamentSignsAndScale) {
     const glm::dvec3 expected = e.eval(n) / kPi;
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(filamentValue[c], expected[c], 1e-12);
     for (int i = 0; i < 9; ++i) EXPECT_EQ(t.c[i], e.c[i]);
+    // cmgen --sh-shader: the bare polynomials reconstruct E/π.
+    const ShCoefficients pre = toConvention(e, ShConvention::FilamentShader, true);
+    ASSERT_EQ(pre.c.size(), 9u);
+    const double poly[9] = {1, y, z, x, x * y, y * z, 3 * z * z - 1, x * z, x * x - y * y};
+    glm::dvec3 preValue(0.0);
+    for (int i = 0; i < 9; ++i) preValue += pre.c[i] * poly[i];
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(preValue[c], expected[c], 1e-12);
 }
 
 // Windows: band 0 is kept (flux), Hanning and Lanczos σ factors as written in sh.h, and on a sun
@@ -367,6 +374,8 @@ TEST(ShCli, BadOptionsAreUsageErrors) {
              {"--format xml", "--format"},
              {"--json --format cpp", "--json"},
              {"--convention unity", "--convention"},
+             {"--convention filament-shader", "--irradiance"},
+             {"--convention filament-shader --irradiance --bands 4", "--bands 3"},
              {"--window triangle", "--window"},
              {"--window-width 2", "--window-width"},
              {"--window hanning --window-width -1", "--window-width"},

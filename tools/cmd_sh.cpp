@@ -31,6 +31,7 @@ std::string coefficientName(int i) {
 }
 
 std::string number(double v) {
+    if (v == 0) v = 0.0;  // no "-0" for the zero bands
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.9g", v);
     return buf;
@@ -45,7 +46,11 @@ int runSh(const ShArgs& a) {
     choiceOption<int>(format, "--format", "format", {{"text", 0}, {"json", 1}, {"cpp", 2}});
     if (a.json && format != "json") throw UsageError("--json and --format " + format + " disagree; give one of them");
     const ShConvention convention = choiceOption<ShConvention>(
-        a.convention, "--convention", "convention", {{"threejs", ShConvention::ThreeJs}, {"filament", ShConvention::Filament}});
+        a.convention, "--convention", "convention",
+        {{"threejs", ShConvention::ThreeJs}, {"filament", ShConvention::Filament}, {"filament-shader", ShConvention::FilamentShader}});
+    if (convention == ShConvention::FilamentShader && (a.bands != 3 || !a.irradiance))
+        throw UsageError("--convention filament-shader: Filament's pre-scaled form is 3 bands of irradiance; give --bands 3 "
+                         "--irradiance");
     const ShWindow window = choiceOption<ShWindow>(
         a.window, "--window", "window", {{"none", ShWindow::None}, {"hanning", ShWindow::Hanning}, {"lanczos", ShWindow::Lanczos}});
     if (a.windowWidth != 0 && !(a.windowWidth > 0 && std::isfinite(a.windowWidth)))
@@ -70,13 +75,18 @@ int runSh(const ShArgs& a) {
     const ShCoefficients printed = toConvention(sh, convention, a.irradiance);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    const std::string quantity = a.irradiance ? (convention == ShConvention::Filament ? "irradiance/pi" : "irradiance")
-                                              : "radiance";
-    const std::string basis = convention == ShConvention::ThreeJs
-                                  ? kBasis
-                                  : "real orthonormal SH with the Condon-Shortley phase (odd m negated), polar axis +z, "
-                                    "index l(l+1)+m (Filament cmgen --sh)";
-    const int count = a.bands * a.bands;
+    const std::string quantity = !a.irradiance                              ? "radiance"
+                                 : convention == ShConvention::ThreeJs ? "irradiance"
+                                 : convention == ShConvention::Filament ? "irradiance/pi"
+                                                                        : "irradiance/pi, pre-scaled by the basis constants";
+    const std::string basis =
+        convention == ShConvention::ThreeJs ? kBasis
+        : convention == ShConvention::Filament
+            ? "real orthonormal SH with the Condon-Shortley phase (odd m negated), polar axis +z, index l(l+1)+m "
+              "(Filament cmgen --sh)"
+            : "bare polynomials 1, y, z, x, xy, yz, 3z^2-1, xz, x^2-y^2 (Filament cmgen --sh-shader, "
+              "IndirectLight::Builder::irradiance)";
+    const int count = printed.bands * printed.bands;
     if (format == "json") {
         Json j{{"file", a.input},
                {"layout", std::string(layoutName(from))},
@@ -92,7 +102,7 @@ int runSh(const ShArgs& a) {
         Json names = Json::array(), coeffs = Json::array();
         for (int i = 0; i < count; ++i) {
             names.push_back(coefficientName(i));
-            coeffs.push_back(Json::array({printed.c[i].x, printed.c[i].y, printed.c[i].z}));
+            coeffs.push_back(Json::array({printed.c[i].x + 0.0, printed.c[i].y + 0.0, printed.c[i].z + 0.0}));
         }
         j["names"] = std::move(names);
         j["coefficients"] = std::move(coeffs);
@@ -151,7 +161,9 @@ std::function<int()> setupSh(CLI::App& app) {
     app.add_option("--format", a->format, "How to print the coefficients: text (default), json, cpp (a C++ array)");
     app.add_option("--convention", a->convention,
                    "threejs: this basis, without the Condon-Shortley phase (three.js LightProbe.sh takes the radiance "
-                   "coefficients); filament: odd m negated, irradiance divided by π (cmgen --sh --sh-irradiance)")
+                   "coefficients); filament: odd m negated, irradiance divided by π (cmgen --sh --sh-irradiance); "
+                   "filament-shader: with --bands 3 --irradiance, cmgen's --sh-shader form for "
+                   "IndirectLight::Builder::irradiance")
         ->capture_default_str();
     app.add_option("--window", a->window, "Damp the higher bands against ringing: none, hanning, lanczos (σ factors)")
         ->capture_default_str();
@@ -174,7 +186,7 @@ L2-1 (yz), L20 (3z²-1), L21 (xz), L22 (x²-y²), ... (three.js's SphericalHarmo
 Examples:
   sphmap sh probe.exr --bands 3                   (radiance: three.js LightProbe.sh.fromArray)
   sphmap sh probe.exr --bands 3 --irradiance --json
-  sphmap sh probe.exr --bands 3 --irradiance --convention filament --format cpp
+  sphmap sh probe.exr --bands 3 --irradiance --convention filament-shader --format cpp
   sphmap sh probe.exr --bands 3 --to latlong --size 256x128 -o rec.exr
   sphmap sh sunny.exr --bands 5 --irradiance --window hanning -o irr.exr --to latlong --size 64x32)");
     return [a] { return runSh(*a); };

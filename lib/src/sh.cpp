@@ -175,6 +175,16 @@ Image renderSH(const ShCoefficients& sh, const Projection& proj, double scale, i
 ShCoefficients toConvention(const ShCoefficients& sh, ShConvention convention, bool irradiance) {
     ShCoefficients out = sh;
     if (convention == ShConvention::ThreeJs) return out;
+    if (convention == ShConvention::FilamentShader) {
+        // The basis constants of p_i: Y_i = k_i·p_i (sh.h's table, with 3z² − 1 and x² − y² whole).
+        const double k[9] = {0.5 * std::sqrt(1 / kPi),        std::sqrt(3 / (4 * kPi)),       std::sqrt(3 / (4 * kPi)),
+                             std::sqrt(3 / (4 * kPi)),        0.5 * std::sqrt(15 / kPi),      0.5 * std::sqrt(15 / kPi),
+                             0.25 * std::sqrt(5 / kPi),       0.5 * std::sqrt(15 / kPi),      0.25 * std::sqrt(15 / kPi)};
+        out.bands = std::min(sh.bands, 3);
+        out.c.resize(size_t(out.bands) * out.bands);
+        for (size_t i = 0; i < out.c.size(); ++i) out.c[i] *= k[i] / kPi;
+        return out;
+    }
     for (int l = 0; l < out.bands; ++l)
         for (int m = -l; m <= l; ++m) {
             double f = (std::abs(m) % 2 == 1) ? -1.0 : 1.0;

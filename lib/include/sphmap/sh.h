@@ -67,8 +67,11 @@ Image renderSH(const ShCoefficients& sh, const Projection& proj, double scale = 
 /// Coefficient sets as other engines expect them. ThreeJs: this library's own basis (radiance
 /// for LightProbe.sh, which applies Â_l itself). Filament: the Condon–Shortley sign on odd m,
 /// and for irradiance coefficients the 1/π that cmgen's --sh-irradiance folds in (its SH then
-/// reconstruct E/π).
-enum class ShConvention { ThreeJs, Filament };
+/// reconstruct E/π). FilamentShader: cmgen's --sh-shader form, what Filament's
+/// IndirectLight::Builder::irradiance(3, sh) takes: the first 3 bands of irradiance coefficients
+/// times 1/π and the basis constants, so that Σ sh_i·p_i(n) = E(n)/π with the bare polynomials
+/// p = (1, y, z, x, xy, yz, 3z² − 1, xz, x² − y²); the result has 3 bands.
+enum class ShConvention { ThreeJs, Filament, FilamentShader };
 ShCoefficients toConvention(const ShCoefficients& sh, ShConvention convention, bool irradiance);
 
 /// Closed forms. A spherical Gaussian μ·e^{λ(ω·p − 1)} is zonal about p: by Funk–Hecke its
