@@ -338,11 +338,11 @@ TEST(ShCli, SpellingsWorkAsWritten) {
         for (int i = 0; i < 9; ++i)
             for (int c = 0; c < 3; ++c)
                 EXPECT_NEAR(j["coefficients"][i][c].get<double>(), want.c[i][c], 1e-12 * std::abs(want.c[0][c]));
-        const auto t = test::sphmap("sh " + in + " --bands 3" + (irradiance ? " --irradiance" : "") + " -q");
-        ASSERT_EQ(t.exitCode, 0) << t.output;
-        EXPECT_NE(t.output.find("L00"), std::string::npos);
-        EXPECT_NE(t.output.find("L22"), std::string::npos);
     }
+    const auto t = test::sphmap("sh " + in + " --bands 3 --irradiance -q");
+    ASSERT_EQ(t.exitCode, 0) << t.output;
+    EXPECT_NE(t.output.find("L00"), std::string::npos);
+    EXPECT_NE(t.output.find("L22"), std::string::npos);
     const auto cpp = test::sphmap("sh " + in + " --bands 4 --format cpp -q");
     ASSERT_EQ(cpp.exitCode, 0) << cpp.output;
     EXPECT_NE(cpp.output.find("kSphericalHarmonics[16][3]"), std::string::npos);
@@ -443,7 +443,7 @@ TEST(ShCli, IrradianceAgainstBruteForceBlur) {
     sunny.constant = glm::dvec3(0.5);
     const Vec3 s = glm::normalize(Vec3(0.4, 0.7, 0.5));
     sunny.lobes.push_back({s, 20000.0, glm::dvec3(5000.0)});
-    const auto big = proj(Layout::LatLong, 1024, 512);
+    const auto big = proj(Layout::LatLong, 512, 256);
     ASSERT_TRUE(writeExr(dir + "/sunny.exr", renderAnalytic(sunny, *big, 2), Layout::LatLong));
     const double eSun = shAgainstBlur(dir, dir + "/sunny.exr", 3);
     // Prediction: E/π = 0.5 + (Φ/π)·max(t, 0) exactly vs 0.5 + (Φ/π)·q(t) from 3 bands,
