@@ -152,7 +152,7 @@ TEST(DfgCli, SpellingWorksAsWritten) {
     ASSERT_EQ(ms.exitCode, 0) << ms.output;
     for (const auto& [args, word] : std::vector<std::pair<std::string, std::string>>{
              {"-o " + dir + "/a.exr --size 0", "--size"},
-             {"-o " + dir + "/a.exr --size 5000", "--size"},
+             {"-o " + dir + "/a.exr --size 2000", "--size"},
              {"-o " + dir + "/a.xyz", "-o"},
              {"-o " + dir + "/a.png --half", "--half"},
              {"--size 8", "output"},

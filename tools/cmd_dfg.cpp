@@ -17,7 +17,7 @@ struct DfgArgs {
 
 int runDfg(const DfgArgs& a) {
     const std::string cmd = "dfg";
-    if (a.size < 1 || a.size > 4096) throw UsageError("--size: expected 1 to 4096 texels, got " + std::to_string(a.size));
+    if (a.size < 1 || a.size > 1024) throw UsageError("--size: expected 1 to 1024 texels, got " + std::to_string(a.size));
     std::string ext = std::filesystem::path(a.output).extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".exr" && ext != ".png" && ext != ".hdr" && ext != ".tif" && ext != ".tiff")
@@ -25,7 +25,7 @@ int runDfg(const DfgArgs& a) {
     if (a.half && ext != ".exr") throw UsageError("--half is for .exr outputs");
 
     const auto t0 = std::chrono::steady_clock::now();
-    auto table = dfgTable(a.size, a.multiscatter, globals().threads);
+    auto table = dfgTable(a.size, a.multiscatter, globals().threads, makeReporter(cmd));
     if (!table) throw RuntimeError(table.message());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     WriteOptions wo;
@@ -48,7 +48,7 @@ int runDfg(const DfgArgs& a) {
 std::function<int()> setupDfg(CLI::App& app) {
     auto a = std::make_shared<DfgArgs>();
     app.add_option("-o,--output", a->output, "Output table: .exr (float), .png (8-bit, linear values), .hdr, .tif")->required();
-    app.add_option("--size", a->size, "Table size in texels (square)")->capture_default_str();
+    app.add_option("--size", a->size, "Table size in texels (square), 1 to 1024 (128: about 3 s on two cores)")->capture_default_str();
     app.add_flag("--multiscatter", a->multiscatter,
                  "Store (∫Fc·DV·cos, ∫DV·cos) instead of (scale, bias): for mix(x, y, f0) and the energy compensation "
                  "1 + f0·(1/y − 1), as Filament's multiscatter DFG");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -146,9 +147,11 @@ glm::dvec2 dfgIntegral(double nDotV, double perceptualRoughness, bool multiscatt
     return {std::clamp(sx, 0.0, 1.0), std::clamp(sy, 0.0, 1.0)};
 }
 
-Result<Image> dfgTable(int size, bool multiscatter, int threads) {
-    if (size < 1 || size > 4096) return Status::error("DFG table: size must be 1 to 4096, got " + std::to_string(size));
+Result<Image> dfgTable(int size, bool multiscatter, int threads, const Reporter& reporter) {
+    if (size < 1 || size > 1024) return Status::error("DFG table: size must be 1 to 1024, got " + std::to_string(size));
     Image img(size, size, 3, 0.0f);
+    std::atomic<int> rowsDone{0};
+    std::mutex reportMutex;
     parallelFor(size, 1, threads, [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y) {
             const double roughness = 1.0 - (y + 0.5) / size;
@@ -158,6 +161,9 @@ Result<Image> dfgTable(int size, bool multiscatter, int threads) {
                 o[0] = float(v.x);
                 o[1] = float(v.y);
             }
+            const int done = ++rowsDone;
+            std::lock_guard<std::mutex> lock(reportMutex);
+            reporter.step("dfg", double(done) / size);
         }
     });
     return img;

@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "sphmap/image.h"
+#include "sphmap/report.h"
 #include "sphmap/status.h"
 
 namespace sphmap {
@@ -32,6 +33,8 @@ glm::dvec2 dfgIntegral(double nDotV, double perceptualRoughness, bool multiscatt
 /// at the top of the image) holds perceptual roughness 1 − (y + 0.5)/size, so roughness grows
 /// upward and the image, uploaded bottom row first as GL does, is sampled at
 /// (n·v, perceptual roughness) on texel centres.
-Result<Image> dfgTable(int size, bool multiscatter = false, int threads = 0);
+/// size 1 to 1024 (128 takes about 3 s on two cores; the time grows with size²). Progress goes to
+/// the reporter ("dfg").
+Result<Image> dfgTable(int size, bool multiscatter = false, int threads = 0, const Reporter& reporter = {});
 
 } // namespace sphmap
