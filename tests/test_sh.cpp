@@ -262,6 +262,38 @@ TEST(ShProjection, RotationTurnsTheEnvironment) {
     EXPECT_GT(relativeL2(*plain, shOfAnalytic(turned, 3)), 0.05);
 }
 
+// docs/engine.md's three.js frame: three.js shows an equirectangular texture at direction d'
+// from u = atan2(d'.z, d'.x)/2π + 0.5, v = asin(d'.y)/π + 0.5 (v = 1 the image's top row; its
+// shader chunk equirectUv), so `--rotate 90,0,0` gives the coefficients of what three.js shows.
+// The reference sums three.js's view of the same latlong over a 512×256 grid of directions with
+// exact solid angles (a midpoint rule on a smooth environment: ~1e-5); the projection's own
+// discretisation on the 256×128 input is (π/128)²/12·6 = 3e-4; bound 1e-3.
+TEST(ShConventions, ThreeJsEquirectangularFrameIsYaw90) {
+    AnalyticEnvironment env = AnalyticEnvironment::random(21, 4, 3, 30);
+    const auto p = proj(Layout::LatLong, 256, 128);
+    const Image img = renderAnalytic(env, *p, 2);
+    const auto grid = proj(Layout::LatLong, 512, 256);
+    ShCoefficients three;
+    three.bands = 3;
+    three.c.assign(9, glm::dvec3(0.0));
+    double y[64];
+    for (int j = 0; j < 256; ++j)
+        for (int i = 0; i < 512; ++i) {
+            const Vec3 d = *grid->pixelToDir({i + 0.5, j + 0.5});  // a direction in three.js's world
+            const double u = std::atan2(d.z, d.x) / (2 * kPi) + 0.5, v = std::asin(d.y) / kPi + 0.5;
+            const Vec3 shown = *p->pixelToDir({u * 256, (1 - v) * 128});  // the latlong's texel there
+            shBasis(3, d, y);
+            for (int k = 0; k < 9; ++k) three.c[k] += env.eval(shown) * (y[k] * grid->texelSolidAngle(i, j));
+        }
+    auto rotated = projectSH(img, *p, 3, rotationFromYawPitchRoll(90, 0, 0));
+    auto plain = projectSH(img, *p, 3);
+    ASSERT_TRUE(rotated.ok() && plain.ok());
+    const double e = relativeL2(*rotated, three);
+    std::printf("[ sh ] --rotate 90,0,0 against three.js's equirectangular view: relative L2 %.2e\n", e);
+    EXPECT_LT(e, 1e-3);
+    EXPECT_GT(relativeL2(*plain, three), 0.05);
+}
+
 // Filament's convention negates odd m (Condon–Shortley) and divides irradiance by π; the
 // values must reconstruct E/π with Filament's signed basis. Exact arithmetic: 1e-12.
 TEST(ShConventions, FilamentSignsAndScale) {
