@@ -322,8 +322,8 @@ TEST(ShConventions, FilamentSignsAndScale) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(preValue[c], expected[c], 1e-12);
 }
 
-// Windows: band 0 is kept (flux), Hanning and Lanczos σ factors as written in sh.h, and on a sun
-// they raise the reconstruction's most negative value (less ringing).
+// Windows: band 0 is kept (flux), Hanning and Lanczos σ factors as written in sh.h (to rounding,
+// 1e-15), and on a sun they raise the reconstruction's most negative value (less ringing).
 TEST(ShWindows, WeightsAndRingingOfASun) {
     EXPECT_DOUBLE_EQ(shWindowWeight(ShWindow::Hanning, 0, 3), 1.0);
     EXPECT_NEAR(shWindowWeight(ShWindow::Hanning, 1, 3), 0.75, 1e-15);
