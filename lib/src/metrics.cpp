@@ -84,15 +84,23 @@ int alphaIndex(const Image& img) { return img.channels == 4 ? 3 : (img.channels 
 
 } // namespace
 
-CompareResult compareMaps(const Image& a, const Projection& projA, const Image& b, const Projection& projB,
-                          const CompareOptions& options) {
-    int gh = options.gridHeight;
-    if (gh <= 0) {
-        const int ha = matchingSize(projA.layout(), projA.width(), projA.height(), Layout::LatLong).y;
-        const int hb = matchingSize(projB.layout(), projB.width(), projB.height(), Layout::LatLong).y;
-        gh = std::clamp(std::max(ha, hb), 64, 4096);
+const char* compareGridName(CompareGrid grid) {
+    switch (grid) {
+    case CompareGrid::TexelByTexel: return "texel by texel";
+    case CompareGrid::OnA: return "on a's grid";
+    case CompareGrid::OnB: return "on b's grid";
+    case CompareGrid::CommonLatLong: return "common latlong grid";
     }
-    auto grid = makeProjection(Layout::LatLong, 2 * gh, gh);
+    return "?";
+}
+
+namespace {
+
+// Integrates over the texels of `grid`. A map whose own grid it is (`aOnGrid`, `bOnGrid`) is read
+// texel by texel; the other is sampled (bilinear, seam-aware) at the texel centre's direction.
+CompareResult compareOn(const Projection& grid, const Image& a, const Projection& projA, bool aOnGrid, const Image& b,
+                        const Projection& projB, bool bOnGrid, const CompareOptions& options) {
+    const int gw = grid.width(), gh = grid.height();
     const int nc = std::min(colourChannels(a), colourChannels(b));
     const int alphaA = alphaIndex(a), alphaB = alphaIndex(b);
     const int chunk = 8, chunks = (gh + chunk - 1) / chunk;
@@ -100,44 +108,83 @@ CompareResult compareMaps(const Image& a, const Projection& projA, const Image& 
     parallelFor(gh, chunk, options.threads, [&](int y0, int y1) {
         Accum3& acc = parts[size_t(y0 / chunk)];
         float va[4], vb[4];
+        const auto read = [](const Image& img, const Projection& proj, bool onGrid, int x, int y, const Vec3& d,
+                             float* buf) -> const float* {
+            if (onGrid) return img.at(x, y);
+            const auto p = proj.dirToPixel(d);
+            if (!p) return nullptr;
+            sampleAt(img, proj, *p, Filter::Bilinear, buf);
+            return buf;
+        };
         for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < 2 * gh; ++x) {
-                const Vec3 d = *(*grid)->pixelToDir(Vec2(x + 0.5, y + 0.5));
-                const auto pa = projA.dirToPixel(d), pb = projB.dirToPixel(d);
+            for (int x = 0; x < gw; ++x) {
+                const double w = grid.texelSolidAngle(x, y);
+                if (!(w > 0)) continue;
+                const Vec3 d = grid.pixelToDirExtended(Vec2(x + 0.5, y + 0.5));
+                const float* pa = read(a, projA, aOnGrid, x, y, d, va);
+                const float* pb = read(b, projB, bOnGrid, x, y, d, vb);
                 if (!pa || !pb) continue;
-                sampleAt(a, projA, *pa, Filter::Bilinear, va);
-                sampleAt(b, projB, *pb, Filter::Bilinear, vb);
-                if (options.useAlpha && ((alphaA >= 0 && va[alphaA] < 0.5f) || (alphaB >= 0 && vb[alphaB] < 0.5f))) continue;
+                if (options.useAlpha && ((alphaA >= 0 && pa[alphaA] < 0.5f) || (alphaB >= 0 && pb[alphaB] < 0.5f))) continue;
                 float ca[3], cb[3];
                 for (int c = 0; c < nc; ++c) {
-                    ca[c] = a.channels >= 3 ? va[c] : va[0];
-                    cb[c] = b.channels >= 3 ? vb[c] : vb[0];
+                    ca[c] = a.channels >= 3 ? pa[c] : pa[0];
+                    cb[c] = b.channels >= 3 ? pb[c] : pb[0];
                 }
-                acc.add(d, ca, cb, nc, (*grid)->texelSolidAngle(x, y));
+                acc.add(d, ca, cb, nc, w);
             }
     });
     Accum3 total;
     for (auto& p : parts) total.merge(p);
-    return total.finish();
+    CompareResult r = total.finish();
+    r.gridWidth = gw;
+    r.gridHeight = gh;
+    return r;
+}
+
+} // namespace
+
+CompareResult compareMaps(const Image& a, const Projection& projA, const Image& b, const Projection& projB,
+                          const CompareOptions& options) {
+    if (options.gridHeight > 0) {
+        const int gh = options.gridHeight;
+        auto grid = makeProjection(Layout::LatLong, 2 * gh, gh);
+        CompareResult r = compareOn(**grid, a, projA, false, b, projB, false, options);
+        r.grid = CompareGrid::CommonLatLong;
+        return r;
+    }
+    const bool sameGrid = projA.layout() == projB.layout() && projA.width() == projB.width() &&
+                          projA.height() == projB.height() && a.width == b.width && a.height == b.height &&
+                          a.width == projA.width() && a.height == projA.height();
+    if (sameGrid) {
+        CompareResult r = compareOn(projB, a, projA, true, b, projB, true, options);
+        r.grid = CompareGrid::TexelByTexel;
+        return r;
+    }
+    // The finer map's grid: the one whose latlong equivalent is taller (the reference on a tie).
+    const int ha = matchingSize(projA.layout(), projA.width(), projA.height(), Layout::LatLong).y;
+    const int hb = matchingSize(projB.layout(), projB.width(), projB.height(), Layout::LatLong).y;
+    if (ha > hb) {
+        CompareResult r = compareOn(projA, a, projA, true, b, projB, false, options);
+        r.grid = CompareGrid::OnA;
+        return r;
+    }
+    CompareResult r = compareOn(projB, a, projA, false, b, projB, true, options);
+    r.grid = CompareGrid::OnB;
+    return r;
 }
 
 CompareResult compareSameLayout(const Image& a, const Image& b, const Projection& proj) {
-    Accum3 acc;
     if (a.width != proj.width() || a.height != proj.height() || b.width != proj.width() || b.height != proj.height()) {
         // Not comparable texel by texel: report an infinite error rather than a wrong one.
         CompareResult bad;
         bad.all.relRmse = bad.front.relRmse = bad.rim.relRmse = 1e300;
         return bad;
     }
-    const int nc = std::min(colourChannels(a), colourChannels(b));
-    for (int y = 0; y < proj.height(); ++y)
-        for (int x = 0; x < proj.width(); ++x) {
-            const double w = proj.texelSolidAngle(x, y);
-            if (w <= 0) continue;
-            const Vec3 d = proj.pixelToDirExtended(Vec2(x + 0.5, y + 0.5));
-            acc.add(d, a.at(x, y), b.at(x, y), nc, w);
-        }
-    return acc.finish();
+    CompareOptions all;
+    all.useAlpha = false;  // the tests' exact comparison weighs every texel
+    CompareResult r = compareOn(proj, a, proj, true, b, proj, true, all);
+    r.grid = CompareGrid::TexelByTexel;
+    return r;
 }
 
 } // namespace sphmap

@@ -19,23 +19,37 @@ struct RegionError {
     size_t texels = 0;
 };
 
+/// Whose texels the figures were integrated over.
+enum class CompareGrid {
+    TexelByTexel,   ///< same layout and size: texel against texel, no resampling
+    OnA,            ///< b sampled at the texel centres of a (a is the finer map)
+    OnB,            ///< a sampled at the texel centres of b (b is the finer map, or as fine)
+    CommonLatLong,  ///< both sampled on a latlong grid of CompareOptions::gridHeight
+};
+
 struct CompareResult {
     RegionError all;          ///< the whole sphere
     RegionError front;        ///< the +z hemisphere
     RegionError rim;          ///< more than 150° from +z
+    CompareGrid grid = CompareGrid::TexelByTexel;
+    int gridWidth = 0, gridHeight = 0;  ///< size of the grid integrated over
 };
 
+/// "texel by texel", "on a's grid", "on b's grid", "common latlong grid".
+const char* compareGridName(CompareGrid grid);
+
 struct CompareOptions {
-    /// Grid on which both maps are evaluated: a latlong of this height (2h × h). 0 = from the
-    /// finer of the two maps.
+    /// 0 (default): texel by texel when both maps have one layout and size, else the coarser map
+    /// is sampled (bilinear, seam-aware) at the texel centres of the finer one and the finer
+    /// one's texel solid angles weigh them. > 0: both are sampled on a latlong grid 2h × h.
     int gridHeight = 0;
     int threads = 0;
     /// Texels where either map has alpha < 0.5 are left out (blind cone, outside the ball).
     bool useAlpha = true;
 };
 
-/// Compares map `a` against reference `b`: both are sampled at the texel centres of a common
-/// latlong grid (bilinear, seam-aware), weighted by the grid's texel solid angles.
+/// Compares map `a` against reference `b` on the grid CompareOptions::gridHeight chooses,
+/// weighted by that grid's texel solid angles; the result says which grid it used.
 CompareResult compareMaps(const Image& a, const Projection& projA, const Image& b,
                           const Projection& projB, const CompareOptions& options = {});
 
