@@ -13,6 +13,8 @@ option(SPHMAP_BUILD_TESTS "Build the tests" ON)
 option(SPHMAP_BUILD_BENCH "Build the benchmark programs" ON)
 option(SPHMAP_BUILD_VIEWER "Build sphmap-view (GLFW + OpenGL 3.3)" ON)
 option(SPHMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# The portable code only: no SSE2 reads, no AVX2 kernels (what a CPU other than x86 builds anyway).
+option(SPHMAP_NO_SIMD "Compile the SIMD paths out (the portable code gives the same results)" OFF)
 # The default tests read only what the repository holds (tests/data/: reduced copies, licences in
 # tests/data/SOURCES.md). The same tests on the full-size photos and maps run when this names the
 # folder that holds them (photos/, openexr/, hdri/); empty, they are reported as skipped.
@@ -77,6 +79,9 @@ target_link_libraries(sphmap
 target_include_directories(sphmap PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sphmap PRIVATE -Wall -Wextra -O3)
 target_compile_definitions(sphmap PUBLIC GLM_FORCE_XYZW_ONLY)
+if(SPHMAP_NO_SIMD)
+  target_compile_definitions(sphmap PRIVATE SPHMAP_NO_SIMD)
+endif()
 # The loader looks beside the running program first, then here (the tests and benchmarks run
 # from other folders of the build); SPHMAP_IO_MODULE overrides both.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/src/io/io_loader.cpp PROPERTIES

@@ -9,6 +9,13 @@
 
 namespace sphmap::fast {
 
+#if SPHMAP_AVX2_KERNELS
+#define SPHMAP_TRY_AVX2(call) \
+    if (kAvx2) return avx2::call
+#else
+#define SPHMAP_TRY_AVX2(call) (void)0
+#endif
+
 // Entry points of fast_kernels_avx2.cpp (compiled for AVX2 + FMA; call only when usingAvx2()).
 namespace avx2 {
 void sphereDirsToPixels(int count, DirsIn d, PixelsOut p, int n);
@@ -80,7 +87,7 @@ struct ScalarF {
 
 bool detectAvx2() {
     if (const char* e = std::getenv("SPHMAP_NO_AVX2"); e && *e && *e != '0') return false;
-#if defined(__x86_64__) || defined(__i386__)
+#if SPHMAP_AVX2_KERNELS
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 #else
@@ -100,37 +107,37 @@ bool useAvx2(bool on) {
 }
 
 void sphereDirsToPixels(int count, DirsIn d, PixelsOut p, int n) {
-    if (kAvx2) return avx2::sphereDirsToPixels(count, d, p, n);
+    SPHMAP_TRY_AVX2(sphereDirsToPixels(count, d, p, n));
     sphereDirsToPixelsT<Scalar>(count, d, p, n);
 }
 void latlongDirsToPixels(int count, DirsIn d, PixelsOut p, int w, int h) {
-    if (kAvx2) return avx2::latlongDirsToPixels(count, d, p, w, h);
+    SPHMAP_TRY_AVX2(latlongDirsToPixels(count, d, p, w, h));
     latlongDirsToPixelsT<Scalar>(count, d, p, w, h);
 }
 void latlongDirsToPixelsFloat(int count, DirsIn d, PixelsOut p, int w, int h) {
-    if (kAvx2) return avx2::latlongDirsToPixelsFloat(count, d, p, w, h);
+    SPHMAP_TRY_AVX2(latlongDirsToPixelsFloat(count, d, p, w, h));
     latlongDirsToPixelsFloatT<ScalarF, Scalar>(count, d, p, w, h);
 }
 void angularDirsToPixels(int count, DirsIn d, PixelsOut p, int n) {
-    if (kAvx2) return avx2::angularDirsToPixels(count, d, p, n);
+    SPHMAP_TRY_AVX2(angularDirsToPixels(count, d, p, n));
     angularDirsToPixelsT<Scalar>(count, d, p, n);
 }
 void cubeDirsToFaces(int count, DirsIn d, double* lx, double* ly, std::uint8_t* face, std::uint8_t* flags, int n) {
-    if (kAvx2) return avx2::cubeDirsToFaces(count, d, lx, ly, face, flags, n);
+    SPHMAP_TRY_AVX2(cubeDirsToFaces(count, d, lx, ly, face, flags, n));
     cubeDirsToFacesT<Scalar>(count, d, lx, ly, face, flags, n);
 }
 void sphereRowToDirs(int count, double x0, double step, double y, int n, double* dx, double* dy, double* dz,
                      std::uint8_t* valid) {
-    if (kAvx2) return avx2::sphereRowToDirs(count, x0, step, y, n, dx, dy, dz, valid);
+    SPHMAP_TRY_AVX2(sphereRowToDirs(count, x0, step, y, n, dx, dy, dz, valid));
     sphereRowToDirsT<Scalar>(count, x0, step, y, n, dx, dy, dz, valid);
 }
 void angularRowToDirs(int count, double x0, double step, double y, int n, double* dx, double* dy, double* dz,
                       std::uint8_t* valid) {
-    if (kAvx2) return avx2::angularRowToDirs(count, x0, step, y, n, dx, dy, dz, valid);
+    SPHMAP_TRY_AVX2(angularRowToDirs(count, x0, step, y, n, dx, dy, dz, valid));
     angularRowToDirsT<Scalar>(count, x0, step, y, n, dx, dy, dz, valid);
 }
 void latlongRowToDirs(int count, double x0, double step, int w, double c, double s, double* dx, double* dy, double* dz) {
-    if (kAvx2) return avx2::latlongRowToDirs(count, x0, step, w, c, s, dx, dy, dz);
+    SPHMAP_TRY_AVX2(latlongRowToDirs(count, x0, step, w, c, s, dx, dy, dz));
     latlongRowToDirsT<Scalar>(count, x0, step, w, c, s, dx, dy, dz);
 }
 

@@ -9,6 +9,13 @@
 // budget of a projection (docs/design.md, "Error budgets"). The exception is
 // latlongDirsToPixelsFloat (float atan2, for callers that accept a stated position error:
 // Projection::dirsToPixelsWithin).
+// The AVX2 + FMA build exists on x86 with GCC or Clang, unless SPHMAP_NO_SIMD compiles it out.
+#if !defined(SPHMAP_NO_SIMD) && (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+#define SPHMAP_AVX2_KERNELS 1
+#else
+#define SPHMAP_AVX2_KERNELS 0
+#endif
+
 #include <algorithm>
 #include <cstdint>
 

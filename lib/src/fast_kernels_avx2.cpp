@@ -1,13 +1,12 @@
 // The AVX2 + FMA build of the batch kernels (four doubles per register). Only this file is
 // compiled for AVX2 (the pragma below, after every include, so no inline function of a shared
 // header is built for it); fast_kernels.cpp calls it only when the CPU has AVX2 and FMA.
-#include <immintrin.h>
-
 #include <cstdint>
 
 #include "fast_kernels.h"
 
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#if SPHMAP_AVX2_KERNELS
+#include <immintrin.h>
 #pragma GCC push_options
 #pragma GCC target("avx2,fma")
 

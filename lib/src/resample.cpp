@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <immintrin.h>
 #include <cstdlib>
 #include <cmath>
 #include <memory>
@@ -14,6 +13,7 @@
 
 #include "area_quad.h"
 #include "projection_impl.h"
+#include "simd4.h"
 #include "sphmap/parallel.h"
 
 namespace sphmap {
@@ -227,10 +227,10 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
                 for (int i = 0; i < count; ++i) {
                     if (next.flags[i] != 2) continue;
                     const float* p = base + size_t(int(next.py[i] - 0.5)) * rowStride + size_t(int(next.px[i] - 0.5)) * NC;
-                    _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
-                    _mm_prefetch(reinterpret_cast<const char*>(p + NC + 3), _MM_HINT_T0);
-                    _mm_prefetch(reinterpret_cast<const char*>(p + rowStride), _MM_HINT_T0);
-                    _mm_prefetch(reinterpret_cast<const char*>(p + rowStride + NC + 3), _MM_HINT_T0);
+                    simd::prefetch(p);
+                    simd::prefetch(p + NC + 3);
+                    simd::prefetch(p + rowStride);
+                    simd::prefetch(p + rowStride + NC + 3);
                 }
             }
         }
@@ -245,9 +245,10 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             alignas(16) std::int32_t ix[kPointTileW], iy[kPointTileW];
             bool allDirect = true;
             // fx, fy ≥ −0.5 (positions are in the image): truncation is safe. Two texels per
-            // SSE2 step, the odd last one alone.
-            const __m128d half = _mm_set1_pd(0.5);
+            // SSE2 step, the odd last one alone (all of them alone without SSE2).
             int i = 0;
+#if SPHMAP_SIMD_SSE2
+            const __m128d half = _mm_set1_pd(0.5);
             for (; i + 2 <= count; i += 2) {
                 const __m128d fx = _mm_sub_pd(_mm_loadu_pd(b.px + i), half), fy = _mm_sub_pd(_mm_loadu_pd(b.py + i), half);
                 const __m128i x0 = _mm_cvttpd_epi32(fx), y0 = _mm_cvttpd_epi32(fy);
@@ -256,6 +257,7 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
                 _mm_storel_pi(reinterpret_cast<__m64*>(wx + i), _mm_cvtpd_ps(_mm_sub_pd(fx, _mm_cvtepi32_pd(x0))));
                 _mm_storel_pi(reinterpret_cast<__m64*>(wy + i), _mm_cvtpd_ps(_mm_sub_pd(fy, _mm_cvtepi32_pd(y0))));
             }
+#endif
             for (; i < count; ++i) {
                 const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;
                 ix[i] = int(fx);
@@ -272,19 +274,12 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             }
             const float* const base = src.pixels.data();
             const auto read = [&](int i) {
-                const float* v00 = base + off[i];
-                const float* v01 = v00 + rowStride;
-                const __m128 ax = _mm_set1_ps(wx[i]), ay = _mm_set1_ps(wy[i]);
-                const __m128 a = _mm_loadu_ps(v00), c = _mm_loadu_ps(v00 + NC);
-                const __m128 d = _mm_loadu_ps(v01), e = _mm_loadu_ps(v01 + NC);
-                const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(c, a)));
-                const __m128 bot = _mm_add_ps(d, _mm_mul_ps(ax, _mm_sub_ps(e, d)));
-                return _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+                return simd::bilinear4(base + off[i], rowStride, NC, wx[i], wy[i]);
             };
             // The last texel of the span with three output channels: three floats only.
-            const auto storeLast = [&](float* o, __m128 r) {
-                alignas(16) float t4[4];
-                _mm_store_ps(t4, r);
+            const auto storeLast = [&](float* o, simd::F4 r) {
+                float t4[4];
+                simd::store4(t4, r);
                 for (int c = 0; c < NC; ++c) o[c] = t4[c];
                 if (addAlpha) o[3] = 1.0f;
             };
@@ -292,7 +287,7 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
                 const int n4 = outNc == 4 ? count : count - 1;
                 int i = 0;
                 for (; i < n4; ++i, out += outNc) {
-                    _mm_storeu_ps(out, read(i));
+                    simd::store4(out, read(i));
                     if (addAlpha) out[3] = 1.0f;
                 }
                 if (i < count) storeLast(out, read(i));
@@ -301,7 +296,7 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             for (int i = 0; i < count; ++i, out += outNc) {
                 if (direct[i]) {
                     if (outNc == 4 || i + 1 < count) {
-                        _mm_storeu_ps(out, read(i));
+                        simd::store4(out, read(i));
                         if (addAlpha) out[3] = 1.0f;
                     } else {
                         storeLast(out, read(i));
@@ -329,25 +324,19 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
                 const double fx = b.px[i] - 0.5, fy = b.py[i] - 0.5;
                 const int x0 = int(fx), y0 = int(fy);  // fx, fy ≥ 0 for interior positions
                 const float* v00 = src.pixels.data() + size_t(y0) * rowStride + size_t(x0) * NC;
-                __m128 r;
+                simd::F4 r;
                 if (F == Filter::Nearest) {
                     const float* t = v00 + (fx - x0 >= 0.5 ? NC : 0) + (fy - y0 >= 0.5 ? rowStride : 0);
                     if (t + 4 > srcEnd) goto slow;
-                    r = _mm_loadu_ps(t);
+                    r = simd::load4(t);
                 } else {
-                    const float* v01 = v00 + rowStride;
-                    if (v01 + NC + 4 > srcEnd) goto slow;
-                    const __m128 ax = _mm_set1_ps(float(fx - x0)), ay = _mm_set1_ps(float(fy - y0));
-                    const __m128 a = _mm_loadu_ps(v00), c = _mm_loadu_ps(v00 + NC);
-                    const __m128 d = _mm_loadu_ps(v01), e = _mm_loadu_ps(v01 + NC);
-                    const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(c, a)));
-                    const __m128 bot = _mm_add_ps(d, _mm_mul_ps(ax, _mm_sub_ps(e, d)));
-                    r = _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+                    if (v00 + rowStride + NC + 4 > srcEnd) goto slow;
+                    r = simd::bilinear4(v00, rowStride, NC, float(fx - x0), float(fy - y0));
                 }
-                if (store4) _mm_storeu_ps(out, r);
+                if (store4) simd::store4(out, r);
                 else {
-                    alignas(16) float t4[4];
-                    _mm_store_ps(t4, r);
+                    float t4[4];
+                    simd::store4(t4, r);
                     for (int c = 0; c < NC; ++c) out[c] = t4[c];
                 }
                 if (addAlpha) out[3] = 1.0f;
@@ -835,7 +824,7 @@ void areaIntegrate(const AreaContext& a, int x, int y, int nx, int ny, float* ou
 // oneChart: the source is one chart, `whole` (else chartAt is asked); full: proj.chartsAreFull().
 template <int NC>
 inline bool bicubicDirect(const Image& src, const Projection& proj, bool oneChart, const Chart& whole, bool full, double px,
-                          double py, __m128& r, bool& clampedOut) {
+                          double py, simd::F4& r, bool& clampedOut) {
     const double fx = px - 0.5, fy = py - 0.5;
     const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
     if (x0 < 1 || y0 < 1 || x0 + 2 >= src.width || y0 + 2 >= src.height) return false;
@@ -850,50 +839,37 @@ inline bool bicubicDirect(const Image& src, const Projection& proj, bool oneChar
     double wx[4], wy[4];
     cubicWeights(fx - x0, wx);
     cubicWeights(fy - y0, wy);
-    __m128 acc = _mm_setzero_ps(), mn = _mm_set1_ps(3.4e38f);
+    using simd::F4;
+    F4 acc = simd::splat(0.0f), mn = simd::splat(3.4e38f);
     for (int j = 0; j < 4; ++j) {
         const float* row = base + j * rowStride;
-        const __m128 t0 = _mm_loadu_ps(row), t1 = _mm_loadu_ps(row + NC), t2 = _mm_loadu_ps(row + 2 * NC),
-                     t3 = _mm_loadu_ps(row + 3 * NC);
-        __m128 h = _mm_mul_ps(_mm_set1_ps(float(wx[0])), t0);
-        h = _mm_add_ps(h, _mm_mul_ps(_mm_set1_ps(float(wx[1])), t1));
-        h = _mm_add_ps(h, _mm_mul_ps(_mm_set1_ps(float(wx[2])), t2));
-        h = _mm_add_ps(h, _mm_mul_ps(_mm_set1_ps(float(wx[3])), t3));
-        acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(float(wy[j])), h));
-        mn = _mm_min_ps(mn, _mm_min_ps(_mm_min_ps(t0, t1), _mm_min_ps(t2, t3)));
+        const F4 t0 = simd::load4(row), t1 = simd::load4(row + NC), t2 = simd::load4(row + 2 * NC),
+                 t3 = simd::load4(row + 3 * NC);
+        F4 h = simd::splat(float(wx[0])) * t0;
+        h = h + simd::splat(float(wx[1])) * t1;
+        h = h + simd::splat(float(wx[2])) * t2;
+        h = h + simd::splat(float(wx[3])) * t3;
+        acc = acc + simd::splat(float(wy[j])) * h;
+        mn = simd::min4(mn, simd::min4(simd::min4(t0, t1), simd::min4(t2, t3)));
     }
     // sampleBicubic's undershoot rule: never below the smallest tap where below 0.
-    const __m128 under = _mm_and_ps(_mm_cmplt_ps(acc, mn), _mm_cmplt_ps(acc, _mm_setzero_ps()));
-    clampedOut = (_mm_movemask_ps(under) & ((1 << NC) - 1)) != 0;
-    acc = _mm_or_ps(_mm_and_ps(under, mn), _mm_andnot_ps(under, acc));
+    acc = simd::raiseNegativeUndershoot(acc, mn, NC, clampedOut);
     // Finite in, finite out: a sum of huge taps may overflow float; clamp as sampleBicubic does.
-    r = _mm_max_ps(_mm_min_ps(acc, _mm_set1_ps(3.4e38f)), _mm_set1_ps(-3.4e38f));
+    r = simd::max4(simd::min4(acc, simd::splat(3.4e38f)), simd::splat(-3.4e38f));
     return true;
 }
 
 // bilinearInterior (a flag-2 position: the 2×2 texels interior) in four float lanes, NC = 3 or 4,
 // the same operations per channel; false when a four-float read could pass the image's end.
 template <int NC>
-inline bool bilinearDirect(const Image& src, double px, double py, __m128& r) {
+inline bool bilinearDirect(const Image& src, double px, double py, simd::F4& r) {
     const double fx = px - 0.5, fy = py - 0.5;
     const int x0 = int(fx), y0 = int(fy);
     const size_t rowStride = size_t(src.width) * NC;
     const float* v00 = src.pixels.data() + size_t(y0) * rowStride + size_t(x0) * NC;
     if (v00 + rowStride + NC + 4 > src.pixels.data() + src.pixels.size()) return false;
-    const __m128 ax = _mm_set1_ps(float(fx - x0)), ay = _mm_set1_ps(float(fy - y0));
-    const __m128 a = _mm_loadu_ps(v00), b = _mm_loadu_ps(v00 + NC), c = _mm_loadu_ps(v00 + rowStride),
-                 d = _mm_loadu_ps(v00 + rowStride + NC);
-    const __m128 top = _mm_add_ps(a, _mm_mul_ps(ax, _mm_sub_ps(b, a)));
-    const __m128 bot = _mm_add_ps(c, _mm_mul_ps(ax, _mm_sub_ps(d, c)));
-    r = _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
+    r = simd::bilinear4(v00, rowStride, NC, float(fx - x0), float(fy - y0));
     return true;
-}
-
-// acc[0..3] += w · r (double accumulation of a float read's four lanes).
-inline void accumulate4(__m128d& lo, __m128d& hi, double w, __m128 r) {
-    const __m128d wv = _mm_set1_pd(w);
-    lo = _mm_add_pd(lo, _mm_mul_pd(wv, _mm_cvtps_pd(r)));
-    hi = _mm_add_pd(hi, _mm_mul_pd(wv, _mm_cvtps_pd(_mm_movehl_ps(r, r))));
 }
 
 constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in one batch: every texel's fit
@@ -1270,7 +1246,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             for (int k = 0; k < run; ++k) {
                 const int x = tx0 + i + k;
                 double acc[kMaxChannels] = {0, 0, 0, 0};
-                __m128d lo = _mm_setzero_pd(), hi = _mm_setzero_pd();  // the reads in four lanes (NC 3, 4)
+                simd::D4 acc4;  // the reads in four lanes (NC 3, 4)
                 double wSum = 0, wCovered = 0;
                 float v[kMaxChannels];
                 for (int j = 0; j < ny; ++j) {
@@ -1285,11 +1261,11 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         if (flag == 0) continue;
                         const Vec2 p(b.px[idx], b.py[idx]);
                         if constexpr (NC == 3 || NC == 4) {
-                            __m128 r;
+                            simd::F4 r;
                             bool cl = false;
                             if (flag == 2 && (cubic ? bicubicDirect<NC>(src, srcProj, a.oneChart, a.whole, full, p.x, p.y, r, cl)
                                                     : bilinearDirect<NC>(src, p.x, p.y, r))) {
-                                accumulate4(lo, hi, w, r);
+                                simd::addScaled(acc4, w, r);
                                 clamped += cl;
                                 wCovered += w;
                                 continue;
@@ -1307,9 +1283,8 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     }
                 }
                 if constexpr (NC == 3 || NC == 4) {
-                    alignas(16) double l4[4];
-                    _mm_store_pd(l4, lo);
-                    _mm_store_pd(l4 + 2, hi);
+                    double l4[4];
+                    simd::store4(l4, acc4);
                     for (int c = 0; c < NC; ++c) acc[c] += l4[c];
                 }
                 float* out = dst.at(x, y);
