@@ -1,6 +1,6 @@
-// OpenImageIO lives in libsphmap_io.so, opened on the first image read or write
-// (lib/src/io/io_module.h): the sphmap binary does not load it to start, and a missing or wrong
-// module is a clear error naming it, never a crash.
+// OpenImageIO lives in libsphmap_io.so, opened on the first read or write of a format other than
+// EXR (lib/src/io/io_module.h; EXR goes through OpenEXR directly): the sphmap binary does not load
+// it to start, and a missing or wrong module is a clear error naming it, never a crash.
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -38,14 +38,29 @@ TEST(IoModule, MissingModuleIsAnErrorNamingIt) {
     // No image read or written: the module is not needed.
     const auto version = test::run(env + bin() + " --version");
     EXPECT_EQ(version.exitCode, 0) << version.output;
-    // Reading: exit 1 (a runtime failure), the message names the module, the path and the file.
-    const std::string image = test::projectData("courtyard.exr");
+    // Reading a JPEG: exit 1 (a runtime failure), the message names the module, the path and the file.
+    const std::string image = test::projectData("gene_miller.jpg");
     const auto info = test::run(env + bin() + " info " + image);
     EXPECT_EQ(info.exitCode, 1) << info.output;
     EXPECT_NE(info.output.find("cannot load the image I/O module"), std::string::npos) << info.output;
     EXPECT_NE(info.output.find(missing + ": no such file"), std::string::npos) << info.output;
-    EXPECT_NE(info.output.find("courtyard.exr"), std::string::npos) << info.output;
+    EXPECT_NE(info.output.find("gene_miller.jpg"), std::string::npos) << info.output;
     EXPECT_EQ(info.output.find("AddressSanitizer"), std::string::npos) << info.output;
+    // EXR in and out goes through OpenEXR itself (lib/src/io/exr_direct.h): no module needed...
+    const std::string exr = test::projectData("courtyard.exr");
+    const std::string out = test::scratch("io_module") + "/no_module.exr";
+    std::filesystem::remove(out);
+    const auto exrInfo = test::run(env + bin() + " info " + exr);
+    EXPECT_EQ(exrInfo.exitCode, 0) << exrInfo.output;
+    EXPECT_NE(exrInfo.output.find("openexr"), std::string::npos) << exrInfo.output;
+    const auto exrConvert = test::run(env + bin() + " convert " + exr + " -o " + out + " --to latlong --size 64 -q");
+    EXPECT_EQ(exrConvert.exitCode, 0) << exrConvert.output;
+    EXPECT_TRUE(readImageInfo(out).ok());
+    // ...but writing any other format does.
+    const auto png = test::run(env + bin() + " convert " + exr + " -o " + out + ".png --to latlong --size 64 -q");
+    EXPECT_EQ(png.exitCode, 1) << png.output;
+    EXPECT_NE(png.output.find("cannot load the image I/O module"), std::string::npos) << png.output;
+    EXPECT_FALSE(std::filesystem::exists(out + ".png"));
     // A file that does not exist is still reported as such, without the module.
     const auto absent = test::run(env + bin() + " info " + missing + ".exr");
     EXPECT_EQ(absent.exitCode, 1) << absent.output;
@@ -57,12 +72,12 @@ TEST(IoModule, OverrideWithARelativePathIsTheCurrentFolder) {
     // SPHMAP_IO_MODULE=libsphmap_io.so means ./libsphmap_io.so, as a path does, not a search.
     const std::string binDir = std::filesystem::path(bin()).parent_path();
     const auto r = test::run("cd " + binDir + " && SPHMAP_IO_MODULE=libsphmap_io.so " + bin() + " info " +
-                             test::projectData("courtyard.exr"));
+                             test::projectData("gene_miller.jpg"));
     EXPECT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_NE(r.output.find("openexr"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("jpeg"), std::string::npos) << r.output;
     const std::string dir = test::scratch("io_module_rel");
     const auto elsewhere = test::run("cd " + dir + " && SPHMAP_IO_MODULE=libsphmap_io.so " + bin() + " info " +
-                                     test::projectData("courtyard.exr"));
+                                     test::projectData("gene_miller.jpg"));
     EXPECT_EQ(elsewhere.exitCode, 1) << elsewhere.output;
     EXPECT_NE(elsewhere.output.find("./libsphmap_io.so: no such file"), std::string::npos) << elsewhere.output;
 }
@@ -71,7 +86,7 @@ TEST(IoModule, AFileThatIsNotAModuleIsAnErrorWithTheLoadersReason) {
     const std::string dir = test::scratch("io_module_bad");
     const std::string fake = dir + "/libsphmap_io.so";
     std::ofstream(fake) << "not a shared object\n";
-    const std::string out = dir + "/out.exr";
+    const std::string out = dir + "/out.png";
     const auto r = test::run("SPHMAP_IO_MODULE=" + fake + " " + bin() + " convert " + test::projectData("courtyard.exr") +
                              " -o " + out + " --to sphere --size 32");
     EXPECT_EQ(r.exitCode, 1) << r.output;
@@ -82,19 +97,24 @@ TEST(IoModule, AFileThatIsNotAModuleIsAnErrorWithTheLoadersReason) {
 }
 
 TEST(IoModule, InProcessReadAndWriteGoThroughTheModule) {
-    // The test program lives in build/tests: the module is found by its build path.
-    const std::string path = test::scratch("io_module_rw") + "/a.exr";
+    // The test program lives in build/tests: the module is found by its build path. A float
+    // TIFF goes through the module (OIIO), an EXR through OpenEXR directly; both exact.
     Image img(8, 4, 3);
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i) * 0.25f;
-    WriteOptions wo;
-    wo.layout = Layout::LatLong;
-    const Status s = writeImage(path, img, wo);
-    ASSERT_TRUE(s.ok()) << s.message();
-    auto r = readImage(path);
-    ASSERT_TRUE(r.ok()) << r.message();
-    EXPECT_EQ(r->info.format, "openexr");
-    ASSERT_TRUE(r->info.layoutAttribute.has_value());
-    EXPECT_EQ(*r->info.layoutAttribute, Layout::LatLong);
-    ASSERT_EQ(r->image.pixels.size(), img.pixels.size());
-    for (size_t i = 0; i < img.pixels.size(); ++i) EXPECT_EQ(r->image.pixels[i], img.pixels[i]) << i;  // float EXR: exact
+    for (const char* name : {"a.tif", "a.exr"}) {
+        const std::string path = test::scratch("io_module_rw") + "/" + name;
+        WriteOptions wo;
+        wo.layout = Layout::LatLong;
+        const Status s = writeImage(path, img, wo);
+        ASSERT_TRUE(s.ok()) << s.message();
+        auto r = readImage(path);
+        ASSERT_TRUE(r.ok()) << r.message();
+        EXPECT_EQ(r->info.format, std::string(name) == "a.tif" ? "tiff" : "openexr");
+        if (std::string(name) == "a.exr") {
+            ASSERT_TRUE(r->info.layoutAttribute.has_value());
+            EXPECT_EQ(*r->info.layoutAttribute, Layout::LatLong);
+        }
+        ASSERT_EQ(r->image.pixels.size(), img.pixels.size());
+        for (size_t i = 0; i < img.pixels.size(); ++i) EXPECT_EQ(r->image.pixels[i], img.pixels[i]) << name << " " << i;
+    }
 }

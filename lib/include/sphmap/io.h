@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sphmap/image.h"
 #include "sphmap/projection.h"
@@ -39,6 +40,8 @@ struct ReadOptions {
     uint64_t maxPixels = uint64_t(1) << 28;  // 268 M pixels, 3.2 GB as RGBA float
     /// Keep the file's channel count (1..4) instead of turning gray into RGB.
     bool keepChannels = false;
+    /// Decoding threads for EXR (OpenEXR's pool); 0 = all cores.
+    int threads = 0;
 };
 
 struct LoadedImage {
@@ -66,7 +69,21 @@ struct WriteOptions {
     /// Allow replacing an existing file (it is replaced atomically either way).
     bool overwrite = true;
     Reporter reporter;
+    /// EXR compression, a name exrCompressionNames() lists; "" = kDefaultExrCompression. Other
+    /// formats ignore it.
+    std::string compression;
+    /// Encoding threads for EXR (OpenEXR's pool); 0 = all cores.
+    int threads = 0;
 };
+
+/// The EXR compression written when none is asked for (docs/performance.md has the size and
+/// time of each on environment maps).
+inline constexpr const char* kDefaultExrCompression = "zip";
+/// The EXR compressions by name: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab
+/// (pxr24, b44, b44a, dwaa and dwab are lossy).
+std::vector<std::string> exrCompressionNames();
+/// Is this one of exrCompressionNames()?
+bool isExrCompression(const std::string& name);
 
 /// What writeImage changed to fit the format.
 struct WriteStats {

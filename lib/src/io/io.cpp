@@ -1,7 +1,8 @@
-// Every image read and write. OpenImageIO itself is in libsphmap_io.so, opened on the first read
-// or write (io_module.h, io_loader.cpp); this file keeps every policy: checks, colour, the pixel
-// limit, temporary files. Writes go to a temporary file beside the destination and are renamed
-// over it only when complete.
+// Every image read and write. OpenEXR files go through the OpenEXR library directly
+// (exr_direct.h); every other format through OpenImageIO, which is in libsphmap_io.so, opened on
+// the first read or write that needs it (io_module.h, io_loader.cpp). This file keeps every
+// policy: checks, colour, the pixel limit, temporary files. Writes go to a temporary file beside
+// the destination, are checked and synced, and are renamed over it only when complete.
 #include "sphmap/io.h"
 
 #include <algorithm>
@@ -14,9 +15,11 @@
 #include <filesystem>
 #include <random>
 #include <system_error>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "sphmap/color.h"
+#include "io/exr_direct.h"
 #include "io/io_module.h"
 #include "io/temp_files.h"
 
@@ -114,31 +117,54 @@ Status copyToDevice(const std::string& from, const std::string& device) {
     return {};
 }
 
-/// Opens `path` through the module for reading (the checks that need no module first): `in`
-/// then holds the reader and `header` its header.
-Status openForReading(const std::string& path, InputCloser& in, iomod::Header& header) {
+/// An image open for reading: by the direct EXR reader, or by the module.
+struct Opened {
+    iomod::Header header;
+    std::optional<exr::Reader> exr;
+    InputCloser module;
+    bool read(int channels, float* pixels, std::string* error) {
+        if (exr) return exr->read(channels, pixels, error);
+        return module.table->readInput(module.input, channels, pixels, error);
+    }
+};
+
+/// Opens `path` for reading (the checks that need no library first): an EXR the direct reader
+/// takes through OpenEXR, anything else (or an EXR OpenEXR refuses, for OIIO's words on it)
+/// through the module.
+Status openForReading(const std::string& path, int threads, Opened& in) {
     if (Status s = checkReadable(path); !s) return s;
+    if (exr::hasExrMagic(path)) {
+        std::string error;
+        bool handled = false;
+        if (auto r = exr::openExr(path, threads, &error, &handled)) {
+            in.header = r->header();
+            in.exr.emplace(std::move(*r));
+            return {};
+        }
+    }
     auto mod = module(path);
     if (!mod) return mod.status();
     std::string error;
-    in = InputCloser{*mod, (*mod)->openInput(path.c_str(), &header, &error)};
-    if (!in.input) return Status::error("not a readable image: " + (error.empty() ? "unknown format" : error) + " (" + path + ")");
+    in.module = InputCloser{*mod, (*mod)->openInput(path.c_str(), &in.header, &error)};
+    if (!in.module.input) return Status::error("not a readable image: " + (error.empty() ? "unknown format" : error) + " (" + path + ")");
     return {};
 }
 
 } // namespace
 
+std::vector<std::string> exrCompressionNames() { return exr::compressionNames(); }
+bool isExrCompression(const std::string& name) { return exr::compressionFromName(name) >= 0; }
+
 Result<FileInfo> readImageInfo(const std::string& path) {
-    InputCloser in;
-    iomod::Header header;
-    if (Status s = openForReading(path, in, header); !s) return s;
-    return infoFromHeader(path, header);
+    Opened in;
+    if (Status s = openForReading(path, 1, in); !s) return s;
+    return infoFromHeader(path, in.header);
 }
 
 Result<LoadedImage> readImage(const std::string& path, const ReadOptions& options) {
-    InputCloser in;
-    iomod::Header spec;
-    if (Status s = openForReading(path, in, spec); !s) return s;
+    Opened in;
+    if (Status s = openForReading(path, options.threads, in); !s) return s;
+    const iomod::Header& spec = in.header;
     LoadedImage out;
     out.info = infoFromHeader(path, spec);
     if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
@@ -158,10 +184,11 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
     }
     // Any message from the reader, even with success (truncated JPEG and TIFF), is a failure.
     std::string error;
-    if (!in.table->readInput(in.input, readNc, raw.data(), &error))
+    if (!in.read(readNc, raw.data(), &error))
         return Status::error("cannot read pixels (truncated or corrupt file?): " +
                              (error.empty() ? std::string("read failed") : error) + " (" + path + ")");
-    in = InputCloser();  // closes the reader
+    in.exr.reset();
+    in.module = InputCloser();  // closes the reader
 
     // Gray → RGB, gray+alpha → RGBA; more than 4 channels: the first 4.
     Image img;
@@ -211,17 +238,36 @@ std::vector<std::string> cubeFacePaths(const std::string& path) {
     return out;
 }
 
+/// Flushes a finished file to the disk (before it is renamed over anything).
+Status syncFile(const std::string& file, const std::string& path) {
+    const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return Status::error(std::string("cannot reopen the written file: ") + std::strerror(errno) + " (" + path + ")");
+    const bool ok = ::fsync(fd) == 0 || errno == EINVAL || errno == EROFS;
+    const int err = errno;
+    ::close(fd);
+    if (!ok) return Status::error(std::string("writing failed: sync: ") + std::strerror(err) + " (" + path + ")");
+    return {};
+}
+
 Status writeImage(const std::string& path, const Image& image, const WriteOptions& options, WriteStats* stats) {
     if (image.empty() || image.channels < 1 || image.channels > 4) return Status::error("nothing to write (" + path + ")");
     if (path.empty()) return Status::error("empty output path");
-    auto mod = module(path);
-    if (!mod) return mod.status();
-    if (!(*mod)->canWrite(path.c_str()))
-        return Status::error("unknown output format '" + lowerExtension(path) +
-                             "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
     const std::string ext = lowerExtension(path);
     const bool display = isDisplayFormat(path);
     const bool exr = ext == ".exr";
+    const std::string compression = options.compression.empty() ? std::string(kDefaultExrCompression) : options.compression;
+    const int exrCompression = exr::compressionFromName(compression);
+    if (exr && exrCompression < 0)
+        return Status::error("unknown EXR compression '" + compression + "' (" + path + ")");
+    // EXR is written by OpenEXR here; every other format by OIIO, in the module.
+    const iomod::Table* mod = nullptr;
+    if (!exr) {
+        auto m = module(path);
+        if (!m) return m.status();
+        mod = *m;
+        if (!mod->canWrite(path.c_str()))
+            return Status::error("unknown output format '" + ext + "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
+    }
     std::error_code ec;
     const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -232,16 +278,16 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     // A device or pipe (/dev/null, /dev/full) is written directly: renaming over it would replace it.
     const bool direct = existing && !fs::is_regular_file(target, ec);
 
-    // Prepare the pixels for the format.
+    // Prepare the pixels for the format: a copy only when they change.
     WriteStats local;
-    std::vector<float> data = image.pixels;
+    std::vector<float> data;
+    const float* pixels = image.pixels.data();
     const int nc = image.channels;
     const int colourNc = nc >= 3 ? 3 : 1;
     iomod::SampleType fileType = iomod::SampleType::Float;
     if (display) {
         const float gain = float(std::exp2(options.exposureStops));
-        Image tmp(image.width, image.height, nc);
-        tmp.pixels = std::move(data);
+        Image tmp = image;
         if (gain != 1.0f)
             for (size_t i = 0; i < tmp.pixels.size(); ++i)
                 if (int(i % size_t(nc)) < colourNc) tmp.pixels[i] *= gain;
@@ -251,13 +297,16 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
             else if (v > 1.0f) { v = 1.0f; ++local.clampedDisplay; }
         }
         data = std::move(tmp.pixels);
+        pixels = data.data();
         fileType = iomod::SampleType::UInt8;
     } else if (exr && options.half) {
         fileType = iomod::SampleType::Half;
+        data = image.pixels;
         for (float& v : data) {
             if (v > 65504.0f) { v = 65504.0f; ++local.clampedHalf; }
             else if (v < -65504.0f) { v = -65504.0f; ++local.clampedHalf; }
         }
+        pixels = data.data();
     }
     int writeNc = nc;
     if ((ext == ".jpg" || ext == ".jpeg") && nc == 4) writeNc = 3;
@@ -265,8 +314,9 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     if (writeNc != nc) {
         std::vector<float> packed(image.pixelCount() * size_t(writeNc));
         for (size_t i = 0; i < image.pixelCount(); ++i)
-            for (int c = 0; c < writeNc; ++c) packed[i * writeNc + c] = data[i * nc + std::min(c, nc - 1)];
+            for (int c = 0; c < writeNc; ++c) packed[i * writeNc + c] = pixels[i * nc + std::min(c, nc - 1)];
         data = std::move(packed);
+        pixels = data.data();
     }
 
     iomod::WriteRequest request;
@@ -275,10 +325,17 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     request.channels = writeNc;  // 4: the last is alpha
     request.type = fileType;
     request.zipCompression = exr;
+    exr::WriteRequest exrRequest;
+    exrRequest.width = image.width;
+    exrRequest.height = image.height;
+    exrRequest.channels = writeNc;
+    exrRequest.half = fileType == iomod::SampleType::Half;
+    exrRequest.compression = exrCompression;
+    exrRequest.threads = options.threads;
     if (options.layout) {
-        request.sphmapLayout = std::string(layoutName(*options.layout));
-        if (*options.layout == Layout::LatLong) request.textureFormat = "LatLong Environment";
-        if (*options.layout == Layout::CubeStrip) request.textureFormat = "CubeFace Environment";
+        request.sphmapLayout = exrRequest.sphmapLayout = std::string(layoutName(*options.layout));
+        if (*options.layout == Layout::LatLong) request.textureFormat = "LatLong Environment", exrRequest.envmap = 0;
+        if (*options.layout == Layout::CubeStrip) request.textureFormat = "CubeFace Environment", exrRequest.envmap = 1;
     }
 
     // Always through a temporary file: beside the target (renamed over it), or for a device in
@@ -290,20 +347,31 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     TempFileGuard guard;
     guard.set(writePath);
     std::string error;
-    switch ((*mod)->writeFile(writePath.c_str(), &request, data.data(), &error)) {
-    case iomod::WriteResult::Ok: break;
-    case iomod::WriteResult::UnknownFormat:
-        return Status::error("unknown output format '" + ext + "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
-    case iomod::WriteResult::OpenFailed: return Status::error("cannot write: " + error + " (" + path + ")");
-    case iomod::WriteResult::WriteFailed:
-        return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
+    if (exr) {
+        // Every write checked and the file synced by the writer; then its structure read back
+        // (header, offset table, chunk headers), not its pixels.
+        if (!exr::writeExr(writePath, exrRequest, pixels, &error))
+            return Status::error((fs::exists(writePath, ec) ? "writing failed (disk full?): " : "cannot write: ") + error +
+                                 " (" + path + ")");
+        if (!exr::verifyExr(writePath, exrRequest, &error))
+            return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
+    } else {
+        switch (mod->writeFile(writePath.c_str(), &request, pixels, &error)) {
+        case iomod::WriteResult::Ok: break;
+        case iomod::WriteResult::UnknownFormat:
+            return Status::error("unknown output format '" + ext + "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
+        case iomod::WriteResult::OpenFailed: return Status::error("cannot write: " + error + " (" + path + ")");
+        case iomod::WriteResult::WriteFailed:
+            return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
+        }
+        // A file OIIO claims to have written but that is empty means the write did not happen.
+        if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
+        if (Status s = syncFile(writePath, path); !s) return s;
+        // Some writers (PNG) do not check the final flush: read the file back, whole, before it
+        // replaces anything, so that a disk that filled up part-way is noticed.
+        if (!mod->verifyFile(writePath.c_str(), image.width, image.height, &error))
+            return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
     }
-    // A file OIIO claims to have written but that is empty means the write did not happen.
-    if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
-    // Some writers (PNG) do not check the final flush: read the file back, whole, before it
-    // replaces anything, so that a disk that filled up part-way is noticed.
-    if (!(*mod)->verifyFile(writePath.c_str(), image.width, image.height, &error))
-        return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
     if (direct) {
         if (Status c = copyToDevice(writePath, path); !c) return c;
     } else {
