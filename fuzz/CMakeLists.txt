@@ -15,6 +15,7 @@ get_filename_component(SPHMAP_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 
 list(APPEND CMAKE_PREFIX_PATH /usr/share/cmake)
 find_package(OpenImageIO REQUIRED)
+find_package(OpenEXR REQUIRED)
 find_package(OpenColorIO REQUIRED)
 find_path(SPHMAP_OCIO_INCLUDE OpenColorIO/OpenColorIO.h REQUIRED)
 set_target_properties(OpenColorIO::OpenColorIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${SPHMAP_OCIO_INCLUDE}")
@@ -40,7 +41,7 @@ target_compile_definitions(sphmap_fuzzlib PUBLIC GLM_FORCE_XYZW_ONLY)
 target_compile_options(sphmap_fuzzlib PUBLIC ${SAN} -fsanitize=fuzzer-no-link)
 target_link_options(sphmap_fuzzlib PUBLIC ${SAN})
 target_link_libraries(sphmap_fuzzlib PUBLIC glm::glm Threads::Threads
-  OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
+  OpenImageIO::OpenImageIO OpenEXR::OpenEXR OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
 
 # The subcommands (without main.cpp) for the option-parser target.
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS ${SPHMAP_ROOT}/tools/*.cpp)

@@ -6,7 +6,8 @@ foreach(src ${SPHMAP_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sphmap GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-  target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
+  # lib/src: the I/O tests reach the library's internal EXR writer and checker (io/exr_direct.h).
+  target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/lib/src)
   target_compile_definitions(${name} PRIVATE
     SPHMAP_BIN="$<TARGET_FILE:sphmap_cli>"
     SPHMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -21,7 +21,7 @@ int runInfo(const InfoArgs& a) {
     checkInputOptions(a.in);
     for (size_t k = 0; k < a.inputs.size(); ++k) {
         const std::string& path = a.inputs[k];
-        ReadOptions ro{.colorSpace = a.in.colorSpace, .maxPixels = a.in.maxPixels, .keepChannels = true};
+        ReadOptions ro{.colorSpace = a.in.colorSpace, .maxPixels = a.in.maxPixels, .keepChannels = true, .threads = globals().threads};
         auto r = readImage(path, ro);
         if (!r) {
             std::cerr << "sphmap info: error: " << r.message() << "\n";
@@ -67,6 +67,7 @@ int runInfo(const InfoArgs& a) {
                    {"height", img.height},
                    {"channels", fi.fileChannels},
                    {"pixel_type", fi.pixelType},
+                   {"compression", fi.compression.empty() ? Json(nullptr) : Json(fi.compression)},
                    {"layout", layout},
                    {"layout_reason", why},
                    {"colorspace", fi.colorSpaceApplied},
@@ -86,8 +87,9 @@ int runInfo(const InfoArgs& a) {
             continue;
         }
         std::printf("%s\n", path.c_str());
-        std::printf("  format      %s, %s, %d channel%s%s%s\n", fi.format.c_str(), fi.pixelType.c_str(), fi.fileChannels,
-                    fi.fileChannels == 1 ? "" : "s", fi.tiled ? ", tiled" : "",
+        std::printf("  format      %s, %s, %d channel%s%s%s%s\n", fi.format.c_str(), fi.pixelType.c_str(), fi.fileChannels,
+                    fi.fileChannels == 1 ? "" : "s", fi.compression.empty() ? "" : (", " + fi.compression + " compression").c_str(),
+                    fi.tiled ? ", tiled" : "",
                     fi.subimages > 1 ? (", " + std::to_string(fi.subimages) + " subimages (the first is read)").c_str() : "");
         std::printf("  size        %d × %d\n", img.width, img.height);
         std::printf("  layout      %s (%s)\n", layout.c_str(), why.c_str());

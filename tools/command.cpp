@@ -106,12 +106,23 @@ void addOutputOptions(CLI::App& app, OutputOptions& o) {
         ->check(finiteNumber())
         ->check(CLI::Range(-64.0, 64.0))
         ->capture_default_str();
+    std::string names;
+    for (const std::string& n : exrCompressionNames()) names += (names.empty() ? "" : ", ") + n;
+    app.add_option("--compression", o.compression,
+                   "EXR compression: " + names + " (pxr24, b44, b44a, dwaa, dwab are lossy; docs/performance.md "
+                   "has the size and time of each)")
+        ->default_str(kDefaultExrCompression)
+        ->check(CLI::Validator(
+            [names](std::string& v) -> std::string {
+                return isExrCompression(v) ? std::string() : "unknown compression '" + v + "' (allowed: " + names + ")";
+            },
+            "NAME"));
 }
 
 static LoadedImage loadFaces(const std::vector<std::string>& paths, const InputOptions& options) {
     LoadedImage all;
     for (size_t f = 0; f < paths.size(); ++f) {
-        ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels};
+        ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels, .threads = globals().threads};
         auto r = readImage(paths[f], ro);
         if (!r) throw RuntimeError(r.message());
         const Image& face = r->image;
@@ -140,7 +151,7 @@ LoadedImage loadInput(const std::string& path, const InputOptions& options, cons
         std::string base = path.substr(0, pos) + path.substr(pos + 3);
         loaded = loadFaces(cubeFacePaths(base), options);
     } else {
-        ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels};
+        ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels, .threads = globals().threads};
         auto r = readImage(path, ro);
         if (!r) throw RuntimeError(r.message());
         loaded = std::move(r.value());
@@ -192,6 +203,8 @@ void writeOutput(const std::string& path, const Image& image, Layout layout, con
     wo.half = options.half;
     wo.exposureStops = options.exposure;
     wo.layout = layout;
+    wo.compression = options.compression;
+    wo.threads = globals().threads;
     wo.reporter.warn = [command](const std::string& s) { warn(command, s); };
     if (layout == Layout::CubeFaces) {
         const int n = image.width;

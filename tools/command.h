@@ -62,6 +62,7 @@ struct OutputOptions {
     bool half = false;       ///< --half
     double exposure = 0.0;   ///< --exposure (stops) for PNG/JPEG previews
     bool force = true;
+    std::string compression; ///< --compression for EXR outputs ("" = the library's default)
 };
 void addOutputOptions(CLI::App& app, OutputOptions& options);
 

@@ -23,6 +23,7 @@ struct FileInfo {
     int width = 0, height = 0;
     int subimages = 1;
     bool tiled = false;
+    std::string compression;   ///< an EXR's compression ("zip", "piz"...; "" for other formats)
     std::optional<Layout> layoutAttribute;  ///< from EXR envmap or sphmap:layout
     std::string colorSpaceApplied;          ///< the input transform applied ("srgb", "linear")
     std::optional<double> exposureTime;     ///< EXIF ExposureTime (s)

@@ -13,6 +13,7 @@
 #include <map>
 #include <thread>
 
+#include <Imath/half.h>
 #include <OpenEXR/Iex.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfEnvmapAttribute.h>
@@ -198,11 +199,10 @@ std::optional<Reader> openExr(const std::string& path, int threads, std::string*
     std::vector<std::string>& order = impl->channels;
     if (chans.size() == 1) order = {chans.begin()->first};
     else if (chans.size() == 2 && chans.count("A")) order = {chans.begin()->first == "A" ? std::next(chans.begin())->first : chans.begin()->first, "A"};
+    else if (has({"R", "G"})) order = {"R", "G"};
     else if (has({"R", "G", "B"})) order = {"R", "G", "B"};
     else if (has({"R", "G", "B", "A"})) order = {"R", "G", "B", "A"};
     if (order.empty() || !plain) return std::nullopt;
-    // A name with a layer ("diffuse.R") as the single channel is fine; as X of X + A OIIO would
-    // sort differently only when X sorts after "A", which the order above already ignores.
 
     *handled = true;
     const Imath::Box2i dw = h.dataWindow();
@@ -219,6 +219,8 @@ std::optional<Reader> openExr(const std::string& path, int threads, std::string*
     out.tiled = h.hasTileDescription();
     out.integerSamples = false;
     out.sphmapLayout = stringAttr(h, "sphmap:layout");
+    for (const auto& [name, c] : compressionTable())
+        if (c == h.compression()) r.compression_ = name;
     if (Imf::hasEnvmap(h)) {
         const Imf::Envmap e = Imf::envmap(h);
         if (e == Imf::ENVMAP_LATLONG) out.textureFormat = "LatLong Environment";
@@ -283,11 +285,22 @@ bool writeExr(const std::string& path, const WriteRequest& r, const float* pixel
         h.insert("Software", Imf::StringAttribute("sphmap"));
         if (!r.sphmapLayout.empty()) h.insert("sphmap:layout", Imf::StringAttribute(r.sphmapLayout));
         if (r.envmap >= 0) Imf::addEnvmap(h, Imf::Envmap(r.envmap));
-        const size_t xs = sizeof(float) * size_t(r.channels), ys = xs * size_t(r.width);
+        // OpenEXR converts types when reading only: half is converted here (io.cpp has clamped
+        // the values to half's range).
+        std::vector<Imath::half> halves;
+        const char* base = reinterpret_cast<const char*>(pixels);
+        size_t sample = sizeof(float);
+        if (r.half) {
+            const size_t count = size_t(r.width) * size_t(r.height) * size_t(r.channels);
+            halves.resize(count);
+            for (size_t i = 0; i < count; ++i) halves[i] = Imath::half(pixels[i]);
+            base = reinterpret_cast<const char*>(halves.data());
+            sample = sizeof(Imath::half);
+        }
+        const size_t xs = sample * size_t(r.channels), ys = xs * size_t(r.width);
         Imf::FrameBuffer fb;
         for (int c = 0; c < r.channels; ++c)
-            fb.insert(kNames[r.channels - 1][c],
-                      Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(pixels + c)), xs, ys));
+            fb.insert(kNames[r.channels - 1][c], Imf::Slice(type, const_cast<char*>(base + sample * size_t(c)), xs, ys));
         // The file object writes the offset table when it is destroyed (a failure there is seen
         // through the stream's error, not an exception).
         Imf::OutputFile file(stream, h, threadCount(r.threads));

@@ -5,7 +5,7 @@
 // temporary files, clamping for half); this file opens, reads, writes and checks files.
 //
 // What it takes: a single-part flat (not deep) scanline or tiled file whose channels are one of
-// the sets OIIO would give in the same order: any one channel (gray), X + A, R G B, R G B A, all
+// the sets OIIO would give in the same order: any one channel (gray), X + A, R G, R G B, R G B A, all
 // sampled 1:1 and half or float. Anything else (multipart, deep, layers, more channels, uint
 // samples) is left to the module (`openExr` returns nullopt), which reads it as before.
 #include <memory>
@@ -27,6 +27,8 @@ public:
     Reader(Reader&&) noexcept;
     /// The header in the module's words (format "openexr", pixel type "half" / "float"...).
     const iomod::Header& header() const { return header_; }
+    /// The file's compression, by its name in compressionNames() ("" if none of those).
+    const std::string& compression() const { return compression_; }
     /// Reads the first `channels` channels (≤ header().channels) as float into `pixels` (width ×
     /// height × channels). False with the library's message in *error.
     bool read(int channels, float* pixels, std::string* error);
@@ -37,6 +39,7 @@ private:
     explicit Reader(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> impl_;
     iomod::Header header_;
+    std::string compression_;
 };
 
 /// Opens `path` (which has the EXR magic) with `threads` decoding threads (0 = all cores).

@@ -158,7 +158,9 @@ bool isExrCompression(const std::string& name) { return exr::compressionFromName
 Result<FileInfo> readImageInfo(const std::string& path) {
     Opened in;
     if (Status s = openForReading(path, 1, in); !s) return s;
-    return infoFromHeader(path, in.header);
+    FileInfo info = infoFromHeader(path, in.header);
+    if (in.exr) info.compression = in.exr->compression();
+    return info;
 }
 
 Result<LoadedImage> readImage(const std::string& path, const ReadOptions& options) {
@@ -167,6 +169,7 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
     const iomod::Header& spec = in.header;
     LoadedImage out;
     out.info = infoFromHeader(path, spec);
+    if (in.exr) out.info.compression = in.exr->compression();
     if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0)
         return Status::error("the image header has no pixels (" + path + ")");
     const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
@@ -351,10 +354,8 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
         // Every write checked and the file synced by the writer; then its structure read back
         // (header, offset table, chunk headers), not its pixels.
         if (!exr::writeExr(writePath, exrRequest, pixels, &error))
-            return Status::error((fs::exists(writePath, ec) ? "writing failed (disk full?): " : "cannot write: ") + error +
-                                 " (" + path + ")");
-        if (!exr::verifyExr(writePath, exrRequest, &error))
-            return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
+            return Status::error("writing failed: " + error + " (" + path + ")");
+        if (!exr::verifyExr(writePath, exrRequest, &error)) return Status::error("writing failed: " + error + " (" + path + ")");
     } else {
         switch (mod->writeFile(writePath.c_str(), &request, pixels, &error)) {
         case iomod::WriteResult::Ok: break;
