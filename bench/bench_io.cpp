@@ -6,14 +6,16 @@
 // Two 2048² sphere maps (N² with --size) of the analytic environment of bench_convert: as
 // rendered ("smooth", every texel the average over its area), and with 2 % Gaussian noise per
 // channel ("noisy", a photograph's grain: the low mantissa bits are random, as in real HDR
-// captures), each as float and as half. For each: the median wall time of writeImage (the
-// whole write: temporary file, checked writes, sync, structure check, rename) and of readImage,
-// and the size. The files go to --dir (default: the system's temporary folder) and are removed.
+// captures), each as float and as half. For each: the median wall time and the median process
+// CPU time (all threads; on a loaded machine the steadier figure) of writeImage (the whole
+// write: temporary file, checked writes, sync, structure check, rename) and of readImage, and
+// the size. The files go to --dir (default: the system's temporary folder) and are removed.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <unistd.h>
 #include <random>
@@ -39,16 +41,30 @@ std::vector<std::string> splitList(const std::string& s) {
     return out;
 }
 
+double cpuNow() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Timing {
+    double wall, cpu;  ///< medians, s
+};
+
+/// Median wall time and median process CPU time (all threads) of `repeats` runs.
 template <class F>
-double medianSeconds(int repeats, F&& f) {
-    std::vector<double> t;
+Timing median(int repeats, F&& f) {
+    std::vector<double> wall, cpu;
     for (int i = 0; i < repeats; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = cpuNow();
         f();
-        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        cpu.push_back(cpuNow() - c0);
+        wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
+    std::sort(wall.begin(), wall.end());
+    std::sort(cpu.begin(), cpu.end());
+    return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
 } // namespace
@@ -86,7 +102,8 @@ int main(int argc, char** argv) {
     for (float& v : noisy.pixels) v *= 1.0f + grain(rng);
     const double mb = double(smooth.pixels.size()) * sizeof(float) / 1e6;
     std::printf("bench_io: %d² sphere map, RGB (%.1f MB as float), median of %d; threads 0 = all cores\n", n, mb, repeats);
-    std::printf("%-7s %-6s %-6s %8s %10s %10s %10s\n", "source", "type", "compr", "threads", "write ms", "read ms", "MB");
+    std::printf("%-7s %-6s %-6s %8s %11s %11s %11s %11s %8s\n", "source", "type", "compr", "threads", "write ms", "write cpu", "read ms",
+                "read cpu", "MB");
     const std::string path = dir + "/bench_io_" + std::to_string(::getpid()) + ".exr";
     for (const auto& [name, img] : {std::pair<const char*, const Image*>{"smooth", &smooth}, {"noisy", &noisy}})
         for (bool half : {false, true})
@@ -97,7 +114,7 @@ int main(int argc, char** argv) {
                     wo.compression = c;
                     wo.threads = t;
                     Status status;
-                    const double w = medianSeconds(repeats, [&] { status = writeImage(path, *img, wo); });
+                    const Timing w = median(repeats, [&] { status = writeImage(path, *img, wo); });
                     if (!status) {
                         std::fprintf(stderr, "bench_io: %s\n", status.message().c_str());
                         return 1;
@@ -105,14 +122,14 @@ int main(int argc, char** argv) {
                     ReadOptions ro;
                     ro.threads = t;
                     bool ok = true;
-                    const double r = medianSeconds(repeats, [&] { ok = readImage(path, ro).ok() && ok; });
+                    const Timing r = median(repeats, [&] { ok = readImage(path, ro).ok() && ok; });
                     if (!ok) {
                         std::fprintf(stderr, "bench_io: %s does not read back\n", path.c_str());
                         return 1;
                     }
                     const double size = double(fs::file_size(path)) / 1e6;
-                    std::printf("%-7s %-6s %-6s %8d %10.1f %10.1f %10.2f\n", name, half ? "half" : "float", c.c_str(), t,
-                                w * 1e3, r * 1e3, size);
+                    std::printf("%-7s %-6s %-6s %8d %11.1f %11.1f %11.1f %11.1f %8.2f\n", name, half ? "half" : "float", c.c_str(),
+                                t, w.wall * 1e3, w.cpu * 1e3, r.wall * 1e3, r.cpu * 1e3, size);
                     std::fflush(stdout);
                 }
     fs::remove(path);

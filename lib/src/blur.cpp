@@ -410,6 +410,129 @@ std::unique_ptr<Kernel> workingKernel(const Kernel& kernel, double prefilterVari
     return makeGaussianKernel(1.0 / corrected);
 }
 
+/// The longitude tent's half-width in columns of working row `row` (of H): one row's angle h
+/// on the sphere, i.e. 1/cos φ columns (at most H).
+double tentColumns(int row, int H) {
+    return std::min(double(H), 1.0 / std::max(1e-9, std::cos((0.5 - (row + 0.5) / H) * kPi)));
+}
+
+/// reduceTo's splat for a latlong source, with the same sums: every position and weight of a
+/// sub-sample follows from its row and column in closed form (a latlong texel's centre, corners
+/// and solid angle depend on its row alone, and the working map shares its longitudes), so no
+/// direction is computed. Each working row gathers the source rows that reach it, in source
+/// order, on its own thread: rows in parallel, and the result does not depend on the thread
+/// count. Adds into acc (W·H·C) and wAcc (W·H).
+void splatLatLong(const Image& src, int H, int threads, std::vector<double>& acc, std::vector<double>& wAcc) {
+    const int W = 2 * H, C = src.channels, SW = src.width, SH = src.height;
+    const double h = kPi / H;
+    // The source's sub-rows: sub-row j of source row y, its position in working-map rows, the
+    // sub-samples per texel along x and the weight of each (Ω · density share).
+    struct SubRow {
+        int y, nx;
+        double uy, w;
+    };
+    std::vector<SubRow> subRows;
+    const double chordX = 2.0 * std::sin(kPi / SW), ey = 2.0 * std::sin(kPi / (2.0 * SH));
+    for (int y = 0; y < SH; ++y) {
+        const double top = (0.5 - double(y) / SH) * kPi, bottom = (0.5 - double(y + 1) / SH) * kPi;
+        const double omega = (2 * kPi / SW) * (std::sin(top) - std::sin(bottom));
+        if (!(omega > 0)) continue;
+        // The texel's corner chords (as reduceTo measures them): along the parallel nearer the
+        // equator, and along a meridian.
+        const double ex = chordX * std::max(std::cos(top), std::cos(bottom));
+        const int nx = std::clamp(int(std::ceil(ex / h)), 1, 32);
+        const int ny = std::clamp(int(std::ceil(ey / h)), 1, 32);
+        if (nx * ny == 1) {
+            subRows.push_back({y, 1, (y + 0.5) * H / SH, omega});
+            continue;
+        }
+        // Sub-sample weights ∝ the solid-angle density, cos(latitude), normalised over the texel.
+        std::vector<double> dens(static_cast<size_t>(ny));
+        double sum = 0;
+        for (int j = 0; j < ny; ++j) sum += dens[size_t(j)] = std::cos((0.5 - (y + (j + 0.5) / ny) / SH) * kPi);
+        for (int j = 0; j < ny; ++j)
+            if (dens[size_t(j)] > 0) subRows.push_back({y, nx, (y + (j + 0.5) / ny) * H / SH, omega * dens[size_t(j)] / (nx * sum)});
+    }
+    // Which sub-rows reach each working row, with the latitude tent's weight and the half-turn
+    // shift of rows reflected over a pole; in source order.
+    struct Entry {
+        int sub;
+        double wy;
+        int shift;
+    };
+    std::vector<std::vector<Entry>> entries(static_cast<size_t>(H));
+    for (size_t k = 0; k < subRows.size(); ++k) {
+        const double fy = subRows[k].uy - 0.5;
+        const int y0 = int(std::floor(fy));
+        const double ay = fy - y0;
+        for (int j = 0; j < 2; ++j) {
+            int row = y0 + j, shift = 0;
+            if (row < 0) row = -row - 1, shift = H;
+            else if (row >= H) row = 2 * H - row - 1, shift = H;
+            const double wy = j ? ay : 1.0 - ay;
+            if (wy > 0) entries[size_t(row)].push_back({int(k), wy, shift});
+        }
+    }
+    parallelFor(H, 1, threads, [&](int r0, int r1) {
+        std::vector<double> tab;
+        std::vector<int> first;
+        for (int row = r0; row < r1; ++row) {
+            const double r = tentColumns(row, H);
+            double* rowAcc = acc.data() + size_t(row) * W * C;
+            double* rowW = wAcc.data() + size_t(row) * W;
+            // Longitude tent of each source column (one sub-sample per texel), normalised:
+            // columns first[x] ... first[x] + span − 1.
+            const int span = int(std::floor(2 * r)) + 2;
+            bool tabled = false;
+            const auto splat = [&](double base, int shift, const float* v, const double* weights, int c0, int n) {
+                for (int k = 0; k < n; ++k) {
+                    const double w = base * weights[k];
+                    if (w <= 0) continue;
+                    const int col = (((c0 + k + shift) % W) + W) % W;
+                    rowW[col] += w;
+                    for (int ch = 0; ch < C; ++ch) rowAcc[size_t(col) * C + size_t(ch)] += w * v[ch];
+                }
+            };
+            std::vector<double> one(static_cast<size_t>(span));
+            for (const Entry& e : entries[size_t(row)]) {
+                const SubRow& sr = subRows[size_t(e.sub)];
+                const float* line = src.pixels.data() + size_t(sr.y) * SW * C;
+                const double base = sr.w * e.wy;
+                if (sr.nx == 1) {
+                    if (!tabled) {
+                        tab.assign(size_t(SW) * span, 0.0);
+                        first.resize(size_t(SW));
+                        for (int x = 0; x < SW; ++x) {
+                            const double fx = (x + 0.5) * W / SW - 0.5;
+                            const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
+                            double cSum = 0;
+                            for (int c = c0; c <= c1; ++c) cSum += std::max(0.0, 1.0 - std::abs(c - fx) / r);
+                            first[size_t(x)] = c0;
+                            for (int c = c0; c <= c1 && c - c0 < span; ++c)
+                                tab[size_t(x) * span + size_t(c - c0)] = cSum > 0 ? std::max(0.0, 1.0 - std::abs(c - fx) / r) / cSum : 0.0;
+                        }
+                        tabled = true;
+                    }
+                    for (int x = 0; x < SW; ++x)
+                        splat(base, e.shift, line + size_t(x) * C, tab.data() + size_t(x) * span, first[size_t(x)], span);
+                    continue;
+                }
+                for (int x = 0; x < SW; ++x)
+                    for (int i = 0; i < sr.nx; ++i) {
+                        const double fx = (x + (i + 0.5) / sr.nx) * W / SW - 0.5;
+                        const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
+                        double cSum = 0;
+                        int n = 0;
+                        for (int c = c0; c <= c1 && n < span; ++c, ++n) cSum += one[size_t(n)] = std::max(0.0, 1.0 - std::abs(c - fx) / r);
+                        if (!(cSum > 0)) continue;
+                        for (int k = 0; k < n; ++k) one[size_t(k)] /= cSum;
+                        splat(base, e.shift, line + size_t(x) * C, one.data(), c0, n);
+                    }
+            }
+        }
+    });
+}
+
 /// Reduces any map to the 2H × H latlong working map by splatting: every source texel is
 /// cut into sub-samples finer than a working texel (each carrying its share of the texel's
 /// solid angle and the texel's own value), and each sub-sample is spread over the 4 nearest
@@ -424,96 +547,100 @@ Result<Image> reduceTo(const Image& src, const Projection& srcProj, int workHeig
     if (!proj) return proj.status();
     const double h = kPi / H;
     std::vector<double> acc(size_t(W) * H * C, 0.0), wAcc(size_t(W) * H, 0.0);
-    const int SW = src.width, SH = src.height;
-    // Sub-sample directions and weights are computed in parallel per source row band, the
-    // splats added serially in row order (the result does not depend on the thread count).
-    struct Sample {
-        Vec2 uv;  // working-map pixel position
-        double w;
-        int x, y;  // source texel
-    };
-    const int band = 16;
-    std::vector<std::vector<Sample>> bands(size_t((SH + band - 1) / band));
-    parallelFor(int(bands.size()), 1, threads, [&](int b0, int b1) {
-        for (int b = b0; b < b1; ++b) {
-            auto& out = bands[size_t(b)];
-            const int y0 = b * band, y1 = std::min(SH, y0 + band);
-            std::vector<Vec3> top(size_t(SW) + 1), bottom(size_t(SW) + 1);
-            for (int x = 0; x <= SW; ++x) top[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y0));
-            for (int y = y0; y < y1; ++y) {
-                for (int x = 0; x <= SW; ++x) bottom[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y + 1));
-                for (int x = 0; x < SW; ++x) {
-                    const double omega = srcProj.texelSolidAngle(x, y);
-                    if (!(omega > 0)) continue;
-                    const double ex = std::max(glm::length(top[size_t(x) + 1] - top[size_t(x)]),
-                                               glm::length(bottom[size_t(x) + 1] - bottom[size_t(x)]));
-                    const double ey = std::max(glm::length(bottom[size_t(x)] - top[size_t(x)]),
-                                               glm::length(bottom[size_t(x) + 1] - top[size_t(x) + 1]));
-                    // Sub-samples no further apart than a working texel: the tent splat
-                    // then leaves no gaps.
-                    const int nx = std::clamp(int(std::ceil(ex / h)), 1, 32);
-                    const int ny = std::clamp(int(std::ceil(ey / h)), 1, 32);
-                    const size_t first = out.size();
-                    double wSum = 0;
-                    for (int j = 0; j < ny; ++j)
-                        for (int i = 0; i < nx; ++i) {
-                            const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
-                            const auto d = srcProj.pixelToDir(q);
-                            if (!d) continue;
-                            const double w = nx * ny == 1 ? 1.0 : srcProj.solidAngleDensity(q);
-                            if (!(w > 0)) continue;
-                            const auto uv = (*proj)->dirToPixel(*d);
-                            if (!uv) continue;
-                            out.push_back({*uv, w, x, y});
-                            wSum += w;
+    if (srcProj.layout() == Layout::LatLong) {
+        splatLatLong(src, H, threads, acc, wAcc);
+    } else {
+        const int SW = src.width, SH = src.height;
+        // Sub-sample directions and weights are computed in parallel per source row band, the
+        // splats added serially in row order (the result does not depend on the thread count).
+        struct Sample {
+            Vec2 uv;  // working-map pixel position
+            double w;
+            int x, y;  // source texel
+        };
+        const int band = 16;
+        std::vector<std::vector<Sample>> bands(size_t((SH + band - 1) / band));
+        parallelFor(int(bands.size()), 1, threads, [&](int b0, int b1) {
+            for (int b = b0; b < b1; ++b) {
+                auto& out = bands[size_t(b)];
+                const int y0 = b * band, y1 = std::min(SH, y0 + band);
+                std::vector<Vec3> top(size_t(SW) + 1), bottom(size_t(SW) + 1);
+                for (int x = 0; x <= SW; ++x) top[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y0));
+                for (int y = y0; y < y1; ++y) {
+                    for (int x = 0; x <= SW; ++x) bottom[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y + 1));
+                    for (int x = 0; x < SW; ++x) {
+                        const double omega = srcProj.texelSolidAngle(x, y);
+                        if (!(omega > 0)) continue;
+                        const double ex = std::max(glm::length(top[size_t(x) + 1] - top[size_t(x)]),
+                                                   glm::length(bottom[size_t(x) + 1] - bottom[size_t(x)]));
+                        const double ey = std::max(glm::length(bottom[size_t(x)] - top[size_t(x)]),
+                                                   glm::length(bottom[size_t(x) + 1] - top[size_t(x) + 1]));
+                        // Sub-samples no further apart than a working texel: the tent splat
+                        // then leaves no gaps.
+                        const int nx = std::clamp(int(std::ceil(ex / h)), 1, 32);
+                        const int ny = std::clamp(int(std::ceil(ey / h)), 1, 32);
+                        const size_t first = out.size();
+                        double wSum = 0;
+                        for (int j = 0; j < ny; ++j)
+                            for (int i = 0; i < nx; ++i) {
+                                const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
+                                const auto d = srcProj.pixelToDir(q);
+                                if (!d) continue;
+                                const double w = nx * ny == 1 ? 1.0 : srcProj.solidAngleDensity(q);
+                                if (!(w > 0)) continue;
+                                const auto uv = (*proj)->dirToPixel(*d);
+                                if (!uv) continue;
+                                out.push_back({*uv, w, x, y});
+                                wSum += w;
+                            }
+                        if (out.size() == first) {
+                            // A rim sliver whose sub-samples all missed: its centre, continued.
+                            const auto uv = (*proj)->dirToPixel(srcProj.pixelToDirExtended(Vec2(x + 0.5, y + 0.5)));
+                            if (uv) out.push_back({*uv, 1.0, x, y});
+                            wSum = 1.0;
                         }
-                    if (out.size() == first) {
-                        // A rim sliver whose sub-samples all missed: its centre, continued.
-                        const auto uv = (*proj)->dirToPixel(srcProj.pixelToDirExtended(Vec2(x + 0.5, y + 0.5)));
-                        if (uv) out.push_back({*uv, 1.0, x, y});
-                        wSum = 1.0;
+                        for (size_t k = first; k < out.size(); ++k) out[k].w *= omega / wSum;
                     }
-                    for (size_t k = first; k < out.size(); ++k) out[k].w *= omega / wSum;
+                    std::swap(top, bottom);
                 }
-                std::swap(top, bottom);
             }
-        }
-    });
-    // Latitude tent: half-width one row. Longitude tent: half-width one row's angle h too,
-    // i.e. 1/cos φ columns, so the tent is the same on the sphere everywhere (variance h²/6 per
-    // axis, which workingKernel takes off the Gaussian) instead of narrowing toward the poles.
-    std::vector<double> colW;
-    for (const auto& samples : bands) {
-        for (const Sample& sm : samples) {
-            const float* v = src.at(sm.x, sm.y);
-            const double fy = sm.uv.y - 0.5;
-            const int y0 = int(std::floor(fy));
-            const double ay = fy - y0;
-            for (int j = 0; j < 2; ++j) {
-                int row = y0 + j, shift = 0;
-                // Over the pole: row −1 is row 0 half a turn away.
-                if (row < 0) row = -row - 1, shift = H;
-                else if (row >= H) row = 2 * H - row - 1, shift = H;
-                const double wy = j ? ay : 1.0 - ay;
-                if (wy <= 0) continue;
-                const double r = std::min(double(H), 1.0 / std::max(1e-9, std::cos((0.5 - (row + 0.5) / H) * kPi)));
-                const double fx = sm.uv.x - 0.5;
-                const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
-                colW.clear();
-                double cSum = 0;
-                for (int c = c0; c <= c1; ++c) {
-                    const double t = std::max(0.0, 1.0 - std::abs(c - fx) / r);
-                    colW.push_back(t);
-                    cSum += t;
-                }
-                if (!(cSum > 0)) continue;
-                for (int c = c0; c <= c1; ++c) {
-                    const double w = sm.w * wy * colW[size_t(c - c0)] / cSum;
-                    if (w <= 0) continue;
-                    const int col = (((c + shift) % W) + W) % W;
-                    const size_t k = size_t(row) * W + size_t(col);
-                    wAcc[k] += w;
-                    for (int ch = 0; ch < C; ++ch) acc[k * C + size_t(ch)] += w * v[ch];
+        });
+        // Latitude tent: half-width one row. Longitude tent: half-width one row's angle h too,
+        // i.e. 1/cos φ columns, so the tent is the same on the sphere everywhere (variance h²/6 per
+        // axis, which workingKernel takes off the Gaussian) instead of narrowing toward the poles.
+        std::vector<double> colW;
+        for (const auto& samples : bands) {
+            for (const Sample& sm : samples) {
+                const float* v = src.at(sm.x, sm.y);
+                const double fy = sm.uv.y - 0.5;
+                const int y0 = int(std::floor(fy));
+                const double ay = fy - y0;
+                for (int j = 0; j < 2; ++j) {
+                    int row = y0 + j, shift = 0;
+                    // Over the pole: row −1 is row 0 half a turn away.
+                    if (row < 0) row = -row - 1, shift = H;
+                    else if (row >= H) row = 2 * H - row - 1, shift = H;
+                    const double wy = j ? ay : 1.0 - ay;
+                    if (wy <= 0) continue;
+                    const double r = tentColumns(row, H);
+                    const double fx = sm.uv.x - 0.5;
+                    const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
+                    colW.clear();
+                    double cSum = 0;
+                    for (int c = c0; c <= c1; ++c) {
+                        const double t = std::max(0.0, 1.0 - std::abs(c - fx) / r);
+                        colW.push_back(t);
+                        cSum += t;
+                    }
+                    if (!(cSum > 0)) continue;
+                    for (int c = c0; c <= c1; ++c) {
+                        const double w = sm.w * wy * colW[size_t(c - c0)] / cSum;
+                        if (w <= 0) continue;
+                        const int col = (((c + shift) % W) + W) % W;
+                        const size_t k = size_t(row) * W + size_t(col);
+                        wAcc[k] += w;
+                        for (int ch = 0; ch < C; ++ch) acc[k * C + size_t(ch)] += w * v[ch];
+                    }
                 }
             }
         }
