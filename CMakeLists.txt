@@ -74,7 +74,7 @@ target_include_directories(sphmap PUBLIC ${CMAKE_SOURCE_DIR}/lib/include PRIVATE
 target_link_libraries(sphmap
   PUBLIC glm::glm Threads::Threads ${CMAKE_DL_LIBS}
   PRIVATE OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS}
-  OpenEXR::OpenEXR)  # EXR read and written directly (lib/src/io/exr_direct.h): no OIIO module for them
+  OpenEXR::OpenEXR OpenEXR::OpenEXRCore)  # EXR read and written directly (lib/src/io/exr_direct.h): no OIIO module for them
 target_include_directories(sphmap PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sphmap PRIVATE -Wall -Wextra -O3)
 target_compile_definitions(sphmap PUBLIC GLM_FORCE_XYZW_ONLY)

@@ -123,7 +123,7 @@ TEST(ExrIo, DirectReadMatchesOpenImageIO) {
     std::vector<std::string> files = {test::testData("openexr/KernerEnvLatLong.exr"), test::testData("openexr/KernerEnvCube.exr"),
                                       test::testData("openexr/OrientationLatLong.exr"), test::projectData("courtyard.exr"),
                                       test::testData("hdri/studio.exr"),
-                                      dir + "/gray.exr", dir + "/gray_alpha.exr", dir + "/tiled.exr", dir + "/window.exr"};
+                                      src, dir + "/gray.exr", dir + "/gray_alpha.exr", dir + "/tiled.exr", dir + "/window.exr"};
     std::string error;
     const iomod::Table* module = iomod::ioModule(&error);
     ASSERT_NE(module, nullptr) << error;

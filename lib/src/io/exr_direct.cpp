@@ -10,7 +10,9 @@
 #include <cstdint>
 #include <cstring>
 #include <exception>
+#include <atomic>
 #include <map>
+#include <mutex>
 #include <thread>
 
 #include <Imath/half.h>
@@ -30,6 +32,9 @@
 #include <OpenEXR/ImfRationalAttribute.h>
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfVersion.h>
+#include <OpenEXR/openexr.h>
+
+#include "sphmap/parallel.h"
 
 namespace sphmap::exr {
 
@@ -148,9 +153,11 @@ bool hasExrMagic(const std::string& path) {
 }
 
 struct Reader::Impl {
+    std::string path;
     std::unique_ptr<Imf::InputFile> file;
     std::vector<std::string> channels;  ///< file channel names, in the order they are returned
     int threads = 0;
+    bool core = false;  ///< read through OpenEXRCore (readScanlinesCore) rather than Imf::InputFile
 };
 
 Reader::Reader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -172,6 +179,7 @@ std::optional<Reader> openExr(const std::string& path, int threads, std::string*
     }
     auto impl = std::make_unique<Reader::Impl>();
     impl->threads = threads;
+    impl->path = path;
     try {
         useThreads(threads);
         impl->file = std::make_unique<Imf::InputFile>(path.c_str(), threadCount(threads));
@@ -205,6 +213,14 @@ std::optional<Reader> openExr(const std::string& path, int threads, std::string*
     if (order.empty() || !plain) return std::nullopt;
 
     *handled = true;
+    // OpenEXRCore 3.1 cannot decode DWA, garbles B44 with two float channels, and its unpacker
+    // puts interleaved half RGBA in the file's channel order (A B G R) whatever the pointers say
+    // (test_exr_io caught all three): the core reads float scanline files of the compressions
+    // that test passes through it, Imf::InputFile everything else.
+    const Imf::Compression comp = h.compression();
+    impl->core = !half && !h.hasTileDescription() &&
+                 (comp == Imf::NO_COMPRESSION || comp == Imf::RLE_COMPRESSION || comp == Imf::ZIPS_COMPRESSION ||
+                  comp == Imf::ZIP_COMPRESSION || comp == Imf::PIZ_COMPRESSION || comp == Imf::PXR24_COMPRESSION);
     const Imath::Box2i dw = h.dataWindow();
     Reader r(std::move(impl));
     iomod::Header& out = r.header_;
@@ -234,7 +250,85 @@ std::optional<Reader> openExr(const std::string& path, int threads, std::string*
     return r;
 }
 
+namespace {
+
+std::string coreError(exr_result_t rv) { return exr_get_default_error_message(rv); }
+
+/// A scanline file's pixels through OpenEXR's C core (OpenEXRCore): its unpackers write the
+/// interleaved float buffer directly, several times faster than the C++ library's per-sample
+/// frame-buffer copy for float files (docs/performance.md), and the chunks are decoded in
+/// parallel. False with the message when the file cannot be read whole.
+bool readScanlinesCore(const std::string& path, const std::vector<std::string>& names, int channels, int width,
+                       float* pixels, int threads, std::string* error) {
+    exr_context_t ctx = nullptr;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.flags |= EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE;
+    exr_result_t rv = exr_start_read(&ctx, path.c_str(), &init);
+    if (rv != EXR_ERR_SUCCESS) {
+        *error = coreError(rv);
+        if (ctx) exr_finish(&ctx);
+        return false;
+    }
+    struct Finish {
+        exr_context_t* c;
+        ~Finish() { exr_finish(c); }
+    } finish{&ctx};
+    exr_attr_box2i_t dw;
+    int32_t lines = 0, chunks = 0;
+    if ((rv = exr_get_data_window(ctx, 0, &dw)) != EXR_ERR_SUCCESS || (rv = exr_get_scanlines_per_chunk(ctx, 0, &lines)) != EXR_ERR_SUCCESS ||
+        (rv = exr_get_chunk_count(ctx, 0, &chunks)) != EXR_ERR_SUCCESS || lines <= 0) {
+        *error = coreError(rv);
+        return false;
+    }
+    const size_t pixelStride = sizeof(float) * size_t(channels), lineStride = pixelStride * size_t(width);
+    std::atomic<bool> failed{false};
+    std::string firstError;
+    std::mutex errorMutex;
+    // Chunks in groups of 8 per task: the split depends only on the chunk count.
+    const int group = 8, groups = (chunks + group - 1) / group;
+    sphmap::parallelFor(groups, 1, threads, [&](int g0, int g1) {
+        exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
+        bool initialised = false;
+        for (int k = g0 * group; k < std::min(chunks, g1 * group) && !failed; ++k) {
+            exr_chunk_info_t ci;
+            exr_result_t r = exr_read_scanline_chunk_info(ctx, 0, dw.min.y + k * lines, &ci);
+            if (r == EXR_ERR_SUCCESS) r = initialised ? exr_decoding_update(ctx, 0, &ci, &dec) : exr_decoding_initialize(ctx, 0, &ci, &dec);
+            if (r == EXR_ERR_SUCCESS) {
+                initialised = true;
+                uint8_t* row = reinterpret_cast<uint8_t*>(pixels) + size_t(ci.start_y - dw.min.y) * lineStride;
+                for (int c = 0; c < dec.channel_count; ++c) {
+                    exr_coding_channel_info_t& ch = dec.channels[c];
+                    ch.decode_to_ptr = nullptr;
+                    for (int i = 0; i < channels; ++i)
+                        if (names[size_t(i)] == ch.channel_name) {
+                            ch.decode_to_ptr = row + sizeof(float) * size_t(i);
+                            ch.user_pixel_stride = int32_t(pixelStride);
+                            ch.user_line_stride = int32_t(lineStride);
+                            ch.user_data_type = EXR_PIXEL_FLOAT;
+                            ch.user_bytes_per_element = 4;
+                        }
+                }
+                r = exr_decoding_choose_default_routines(ctx, 0, &dec);
+            }
+            if (r == EXR_ERR_SUCCESS) r = exr_decoding_run(ctx, 0, &dec);
+            if (r != EXR_ERR_SUCCESS) {
+                std::lock_guard<std::mutex> lock(errorMutex);
+                if (!failed) firstError = "scanline " + std::to_string(dw.min.y + k * lines) + ": " + coreError(r);
+                failed = true;
+            }
+        }
+        if (initialised) exr_decoding_destroy(ctx, &dec);
+    });
+    if (failed) *error = firstError;
+    return !failed;
+}
+
+} // namespace
+
 bool Reader::read(int channels, float* pixels, std::string* error) {
+    if (impl_->core)
+        return readScanlinesCore(impl_->path, impl_->channels, std::min(channels, int(impl_->channels.size())), header_.width,
+                                 pixels, impl_->threads, error);
     try {
         useThreads(impl_->threads);
         const Imath::Box2i dw = impl_->file->header().dataWindow();
