@@ -144,11 +144,12 @@ def main():
             n = w // 2
             src, truth = d("latlong_%d.exr" % w), d("truth_sphere_%d.exr" % n)
             print("%s: latlong %d×%d → sphere %d²" % (case, w, w // 2, n))
-            for f in ("bilinear", "area"):
-                out = d("out_sphmap_%s_%d.exr" % (f, n))
-                add(case, "sphmap convert --filter " + f,
+            none = ["--compression", "none"]
+            for f, more in (("bilinear", []), ("area", []), ("bilinear", none), ("area", none)):
+                out = d("out_sphmap_%s%s_%d.exr" % (f, "_".join([""] + more), n))
+                add(case, " ".join(["sphmap convert --filter", f] + more),
                     [sphmap, "convert", src, "-o", out, "--to", "sphere", "--size", str(n), "--filter", f, "-q"]
-                    + threads + extra, out, truth)
+                    + more + threads + extra, out, truth)
             if python_peer:
                 out = d("out_numpy_%d.exr" % n)
                 add(case, "NumPy + cv2.remap + OIIO (bilinear)",

@@ -494,27 +494,19 @@ void splatLatLong(const Image& src, int H, int threads, std::vector<double>& acc
                 }
             };
             std::vector<double> one(static_cast<size_t>(span));
+            // The one-sample source rows share the tent table: their weighted sum is splatted
+            // once (one sum per pole shift), not each row apart.
+            std::vector<double> sum[2];
+            double sumW[2] = {0, 0};
             for (const Entry& e : entries[size_t(row)]) {
                 const SubRow& sr = subRows[size_t(e.sub)];
                 const float* line = src.pixels.data() + size_t(sr.y) * SW * C;
                 const double base = sr.w * e.wy;
                 if (sr.nx == 1) {
-                    if (!tabled) {
-                        tab.assign(size_t(SW) * span, 0.0);
-                        first.resize(size_t(SW));
-                        for (int x = 0; x < SW; ++x) {
-                            const double fx = (x + 0.5) * W / SW - 0.5;
-                            const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
-                            double cSum = 0;
-                            for (int c = c0; c <= c1; ++c) cSum += std::max(0.0, 1.0 - std::abs(c - fx) / r);
-                            first[size_t(x)] = c0;
-                            for (int c = c0; c <= c1 && c - c0 < span; ++c)
-                                tab[size_t(x) * span + size_t(c - c0)] = cSum > 0 ? std::max(0.0, 1.0 - std::abs(c - fx) / r) / cSum : 0.0;
-                        }
-                        tabled = true;
-                    }
-                    for (int x = 0; x < SW; ++x)
-                        splat(base, e.shift, line + size_t(x) * C, tab.data() + size_t(x) * span, first[size_t(x)], span);
+                    std::vector<double>& acc1 = sum[e.shift ? 1 : 0];
+                    if (acc1.empty()) acc1.assign(size_t(SW) * C, 0.0);
+                    for (size_t i = 0; i < size_t(SW) * C; ++i) acc1[i] += base * line[i];
+                    sumW[e.shift ? 1 : 0] += base;
                     continue;
                 }
                 for (int x = 0; x < SW; ++x)
@@ -528,6 +520,35 @@ void splatLatLong(const Image& src, int H, int threads, std::vector<double>& acc
                         for (int k = 0; k < n; ++k) one[size_t(k)] /= cSum;
                         splat(base, e.shift, line + size_t(x) * C, one.data(), c0, n);
                     }
+            }
+            for (int half = 0; half < 2; ++half) {
+                if (sum[half].empty()) continue;
+                if (!tabled) {
+                    tab.assign(size_t(SW) * span, 0.0);
+                    first.resize(size_t(SW));
+                    for (int x = 0; x < SW; ++x) {
+                        const double fx = (x + 0.5) * W / SW - 0.5;
+                        const int c0 = int(std::ceil(fx - r)), c1 = int(std::floor(fx + r));
+                        double cSum = 0;
+                        for (int c = c0; c <= c1; ++c) cSum += std::max(0.0, 1.0 - std::abs(c - fx) / r);
+                        first[size_t(x)] = c0;
+                        for (int c = c0; c <= c1 && c - c0 < span; ++c)
+                            tab[size_t(x) * span + size_t(c - c0)] = cSum > 0 ? std::max(0.0, 1.0 - std::abs(c - fx) / r) / cSum : 0.0;
+                    }
+                    tabled = true;
+                }
+                const int shift = half ? H : 0;
+                for (int x = 0; x < SW; ++x) {
+                    const double* weights = tab.data() + size_t(x) * span;
+                    const double* v = sum[half].data() + size_t(x) * C;
+                    for (int k = 0; k < span; ++k) {
+                        const double t = weights[k];
+                        if (t <= 0) continue;
+                        const int col = (((first[size_t(x)] + k + shift) % W) + W) % W;
+                        rowW[col] += sumW[half] * t;
+                        for (int ch = 0; ch < C; ++ch) rowAcc[size_t(col) * C + size_t(ch)] += t * v[ch];
+                    }
+                }
             }
         }
     });
@@ -683,13 +704,29 @@ Image premultiplied(const Image& src) {
 /// ∫ L dω per channel with the projection's texel solid angles.
 std::vector<double> fluxOf(const Image& img, const Projection& proj) {
     std::vector<double> f(size_t(img.channels), 0.0);
-    for (int y = 0; y < img.height; ++y)
+    // A latlong texel's solid angle depends on its row alone: one per row (not a sine pair per
+    // texel), the row's values summed first.
+    const bool rowConstant = proj.layout() == Layout::LatLong;
+    std::vector<double> row(size_t(img.channels));
+    for (int y = 0; y < img.height; ++y) {
+        if (rowConstant) {
+            const double w = proj.texelSolidAngle(0, y);
+            if (!(w > 0)) continue;
+            std::fill(row.begin(), row.end(), 0.0);
+            for (int x = 0; x < img.width; ++x) {
+                const float* v = img.at(x, y);
+                for (int c = 0; c < img.channels; ++c) row[size_t(c)] += v[c];
+            }
+            for (int c = 0; c < img.channels; ++c) f[size_t(c)] += w * row[size_t(c)];
+            continue;
+        }
         for (int x = 0; x < img.width; ++x) {
             const double w = proj.texelSolidAngle(x, y);
             if (w <= 0) continue;
             const float* v = img.at(x, y);
             for (int c = 0; c < img.channels; ++c) f[size_t(c)] += w * v[c];
         }
+    }
     return f;
 }
 

@@ -387,7 +387,10 @@ bool writeExr(const std::string& path, const WriteRequest& r, const float* pixel
         if (r.half) {
             const size_t count = size_t(r.width) * size_t(r.height) * size_t(r.channels);
             halves.resize(count);
-            for (size_t i = 0; i < count; ++i) halves[i] = Imath::half(pixels[i]);
+            const int blocks = int((count + 65535) / 65536);
+            sphmap::parallelFor(blocks, 1, r.threads, [&](int b0, int b1) {
+                for (size_t i = size_t(b0) * 65536; i < std::min(count, size_t(b1) * 65536); ++i) halves[i] = Imath::half(pixels[i]);
+            });
             base = reinterpret_cast<const char*>(halves.data());
             sample = sizeof(Imath::half);
         }
