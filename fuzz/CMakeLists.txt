@@ -41,7 +41,7 @@ target_compile_definitions(sphmap_fuzzlib PUBLIC GLM_FORCE_XYZW_ONLY)
 target_compile_options(sphmap_fuzzlib PUBLIC ${SAN} -fsanitize=fuzzer-no-link)
 target_link_options(sphmap_fuzzlib PUBLIC ${SAN})
 target_link_libraries(sphmap_fuzzlib PUBLIC glm::glm Threads::Threads
-  OpenImageIO::OpenImageIO OpenEXR::OpenEXR OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
+  OpenImageIO::OpenImageIO OpenEXR::OpenEXR OpenEXR::OpenEXRCore OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
 
 # The subcommands (without main.cpp) for the option-parser target.
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS ${SPHMAP_ROOT}/tools/*.cpp)
