@@ -252,7 +252,15 @@ std::optional<Reader> openExr(const std::string& path, int threads, std::string*
 
 namespace {
 
-std::string coreError(exr_result_t rv) { return exr_get_default_error_message(rv); }
+/// The core library's last message on this thread (it reports through a callback, printing to
+/// stderr by default: the message goes into the error instead).
+thread_local std::string tCoreMessage;
+
+std::string coreError(exr_result_t rv) {
+    std::string m = tCoreMessage.empty() ? std::string(exr_get_default_error_message(rv)) : tCoreMessage;
+    tCoreMessage.clear();
+    return m;
+}
 
 /// A scanline file's pixels through OpenEXR's C core (OpenEXRCore): its unpackers write the
 /// interleaved float buffer directly, several times faster than the C++ library's per-sample
@@ -263,6 +271,8 @@ bool readScanlinesCore(const std::string& path, const std::vector<std::string>& 
     exr_context_t ctx = nullptr;
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.flags |= EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE;
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char* msg) { tCoreMessage = msg ? msg : ""; };
+    tCoreMessage.clear();
     exr_result_t rv = exr_start_read(&ctx, path.c_str(), &init);
     if (rv != EXR_ERR_SUCCESS) {
         *error = coreError(rv);
