@@ -13,6 +13,18 @@ option(SPHMAP_BUILD_TESTS "Build the tests" ON)
 option(SPHMAP_BUILD_BENCH "Build the benchmark programs" ON)
 option(SPHMAP_BUILD_VIEWER "Build sphmap-view (GLFW + OpenGL 3.3)" ON)
 option(SPHMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# The Python module (python/, pybind11 + NumPy); off by default under the sanitizers, whose runtime
+# an uninstrumented interpreter cannot load.
+if(SPHMAP_SANITIZE)
+  option(SPHMAP_BUILD_PYTHON "Build the Python module sphmap (pybind11, NumPy) and its pytest suite" OFF)
+else()
+  option(SPHMAP_BUILD_PYTHON "Build the Python module sphmap (pybind11, NumPy) and its pytest suite" ON)
+endif()
+include(GNUInstallDirs)
+# libsphmap_io.so is found by dlopen's own search too (io_loader.cpp): the build tree's programs,
+# tests and libraries carry build/bin in their run path; `cmake --install` replaces it with paths
+# relative to each installed file (cmake/install.cmake), so no build path reaches the install.
+list(APPEND CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR}/bin)
 # The default tests read only what the repository holds (tests/data/: reduced copies, licences in
 # tests/data/SOURCES.md). The same tests on the full-size photos and maps run when this names the
 # folder that holds them (photos/, openexr/, hdri/); empty, they are reported as skipped.
@@ -69,20 +81,30 @@ endif()
 # except the I/O module's
 file(GLOB_RECURSE SPHMAP_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/src/*.cpp)
 list(REMOVE_ITEM SPHMAP_LIB_SOURCES ${SPHMAP_IO_MODULE_SOURCE})
-add_library(sphmap STATIC ${SPHMAP_LIB_SOURCES})
-target_include_directories(sphmap PUBLIC ${CMAKE_SOURCE_DIR}/lib/include PRIVATE ${CMAKE_SOURCE_DIR}/lib/src)
-target_link_libraries(sphmap
-  PUBLIC glm::glm Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
-target_include_directories(sphmap PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_options(sphmap PRIVATE -Wall -Wextra -O3)
-target_compile_definitions(sphmap PUBLIC GLM_FORCE_XYZW_ONLY)
-# The loader looks beside the running program first, then here (the tests and benchmarks run
-# from other folders of the build); SPHMAP_IO_MODULE overrides both.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/src/io/io_loader.cpp PROPERTIES
-  COMPILE_DEFINITIONS "SPHMAP_IO_MODULE_BUILD_PATH=\"$<TARGET_FILE:sphmap_io>\"")
-# Whatever links libsphmap gets the module built too.
-add_dependencies(sphmap sphmap_io)
+# Compiled once, position-independent, into both libraries: libsphmap.a (the target `sphmap`,
+# which the programs and tests link) and libsphmap.so (`sphmap_shared`); both installed.
+add_library(sphmap_objects OBJECT ${SPHMAP_LIB_SOURCES})
+set_target_properties(sphmap_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(sphmap_objects PRIVATE ${CMAKE_SOURCE_DIR}/lib/include ${CMAKE_SOURCE_DIR}/lib/src ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sphmap_objects PRIVATE glm::glm OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
+# -fno-semantic-interposition: -fPIC alone would keep GCC from inlining the library's own
+# exported functions into each other (the code the programs run is the same as before).
+target_compile_options(sphmap_objects PRIVATE -Wall -Wextra -O3 -fno-semantic-interposition)
+target_compile_definitions(sphmap_objects PRIVATE GLM_FORCE_XYZW_ONLY)
+add_library(sphmap STATIC $<TARGET_OBJECTS:sphmap_objects>)
+add_library(sphmap_shared SHARED $<TARGET_OBJECTS:sphmap_objects>)
+set_target_properties(sphmap_shared PROPERTIES OUTPUT_NAME sphmap VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_link_options(sphmap_shared PRIVATE -Wl,-z,defs)
+foreach(lib sphmap sphmap_shared)
+  target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/lib/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${lib}
+    PUBLIC glm::glm Threads::Threads ${CMAKE_DL_LIBS}
+    PRIVATE OpenColorIO::OpenColorIO TBB::tbb ${OpenCV_LIBS})
+  target_compile_definitions(${lib} PUBLIC GLM_FORCE_XYZW_ONLY)
+  target_compile_features(${lib} PUBLIC cxx_std_17)
+  # Whatever links libsphmap gets the module built too.
+  add_dependencies(${lib} sphmap_io)
+endforeach()
 
 # ---- the sphmap command: main.cpp + one file per subcommand (self-registering)
 file(GLOB SPHMAP_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
@@ -94,6 +116,12 @@ target_compile_options(sphmap_cli PRIVATE -Wall -Wextra)
 if(SPHMAP_BUILD_VIEWER AND EXISTS ${CMAKE_SOURCE_DIR}/viewer/CMakeLists.txt)
   add_subdirectory(viewer)
 endif()
+
+# The Python module (python/) and `cmake --install` with the CMake package and sphmap.pc (cmake/).
+if(SPHMAP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/install.cmake)
 
 # The generated mirror-ball corpus (tests/corpus): used by the tests and by bench_crop_corpus.
 if(SPHMAP_BUILD_BENCH OR SPHMAP_BUILD_TESTS)

@@ -9,4 +9,5 @@ apt-get install -y -qq --no-install-recommends \
   libtbb-dev libcli11-dev nlohmann-json3-dev libglm-dev libglfw3-dev libtinyobjloader-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 mesa-utils xvfb xauth \
+  python3-dev python3-numpy python3-pytest pybind11-dev \
   >/dev/null

@@ -4,8 +4,11 @@
 //   $SPHMAP_IO_MODULE, when set and not empty (only there: an explicit path is not second-guessed);
 //   the running program's folder (/proc/self/exe), where the build puts the module beside
 //   build/bin/sphmap and sphmap-view;  then ../lib/ from that folder (an installed layout);
-//   the module's path in the build tree, compiled in (for the tests and benchmarks, which live in
-//   other folders of the build).
+//   then the bare name, which dlopen looks up in the run path of the file holding this code:
+//   libsphmap.so's is its own folder (an installed library, and the Python module through it),
+//   an installed program's its install's library folder, the build tree's files' build/bin (the
+//   tests and benchmarks, which live in other folders of the build); then LD_LIBRARY_PATH and
+//   the system's folders. No absolute path is compiled in, so an installed tree can be moved.
 // A build with SPHMAP_IO_STATIC (the fuzz build) links the module's code in and opens nothing.
 #include "io/io_module.h"
 
@@ -51,17 +54,15 @@ std::vector<std::string> candidates() {
         out.push_back(dir + "/" SPHMAP_IO_MODULE_NAME);
         out.push_back(dir + "/../lib/" SPHMAP_IO_MODULE_NAME);
     }
-#ifdef SPHMAP_IO_MODULE_BUILD_PATH
-    // (Once: for build/bin/sphmap it is the first place already.)
-    if (out.empty() || out.front() != SPHMAP_IO_MODULE_BUILD_PATH) out.push_back(SPHMAP_IO_MODULE_BUILD_PATH);
-#endif
+    out.push_back(SPHMAP_IO_MODULE_NAME);  // dlopen's search (see the top of this file)
     return out;
 }
 
 /// Opens one candidate: the table, or a reason naming the path.
 Loaded tryOpen(const std::string& path) {
     Loaded l;
-    if (::access(path.c_str(), F_OK) != 0) {
+    const bool searched = path.find('/') == std::string::npos;  // a bare name: dlopen searches
+    if (!searched && ::access(path.c_str(), F_OK) != 0) {
         l.error = path + ": no such file";
         return l;
     }
@@ -71,6 +72,7 @@ Loaded tryOpen(const std::string& path) {
         const char* why = ::dlerror();
         const std::string e = why ? why : "dlopen failed";
         l.error = e.rfind(path, 0) == 0 ? e : path + ": " + e;  // glibc's message names the path already
+        if (searched) l.error += " (in the run path, LD_LIBRARY_PATH and the system's library folders)";
         return l;
     }
     using Entry = const Table* (*)();
