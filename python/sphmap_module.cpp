@@ -161,7 +161,7 @@ std::vector<double> listArg(const py::handle& value, const std::string& arg, con
             if (!std::isfinite(v) || !item(v)) {
                 char b[64];
                 std::snprintf(b, sizeof b, "%.17g", v);
-                badValue(arg, shown, std::string(b) + " is not " + itemWhat, allowed);
+                badValue(arg, shown, "'" + std::string(b) + "' is not " + itemWhat, allowed);
             }
     }
     if (out.size() < minCount || out.size() > maxCount) {
@@ -546,8 +546,8 @@ std::optional<double> angleText(const std::string& item) {
 }
 
 std::vector<std::unique_ptr<Kernel>> sigmaKernels(const py::handle& value, const std::string& arg, size_t maxCount) {
-    const std::string allowed = maxCount == 1 ? "an angle in (0, 180] degrees such as 8, \"8deg\" or \"0.14rad\""
-                                              : "σ1,σ2,... angles in (0, 180] degrees such as 8, \"8deg\" or \"0.14rad\"";
+    const std::string allowed = maxCount == 1 ? "an angle in (0, 180] degrees such as 8, 8deg or 0.14rad"
+                                              : "σ1,σ2,... angles in (0, 180] degrees such as 8, 8deg or 0.14rad";
     std::vector<std::unique_ptr<Kernel>> kernels;
     for (double deg : listArg(value, arg, allowed, 1, maxCount, ",", [](double d) { return d > 0 && d <= 180; },
                               "an angle in (0, 180] degrees", angleText))
