@@ -44,6 +44,7 @@ install(TARGETS sphmap_python LIBRARY DESTINATION ${SPHMAP_PYTHON_INSTALL_DIR})
 
 # The pytest suite: one CTest test per tests/python/test_*.py, on the module in build/python.
 if(SPHMAP_BUILD_TESTS)
+  enable_testing()  # (the top level calls it after adding this folder)
   file(GLOB SPHMAP_PYTESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/python/test_*.py)
   foreach(file ${SPHMAP_PYTESTS})
     get_filename_component(name ${file} NAME_WE)

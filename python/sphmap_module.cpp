@@ -1448,7 +1448,8 @@ Example:
 
     m.def("solid_angles", &solidAngles, py::arg("layout"), py::arg("width"), py::arg("height"), py::kw_only(), py::arg("threads") = 0,
           R"(The solid angle (sr) each texel of a width × height map covers: float64 (height, width); 0 for
-texels outside the map. They sum to 4π over a full-sphere layout.
+texels wholly outside the map (a texel the rim of a disc cuts counts the part inside). They sum
+to 4π over a full-sphere layout.
 
 Example:
     sr = sphmap.solid_angles("latlong", 1024, 512)
