@@ -82,7 +82,7 @@ TEST(IoModule, AFileThatIsNotAModuleIsAnErrorWithTheLoadersReason) {
 }
 
 TEST(IoModule, InProcessReadAndWriteGoThroughTheModule) {
-    // The test program lives in build/tests: the module is found by its build path.
+    // The test program lives in build/tests: the module is found through its run path (build/bin).
     const std::string path = test::scratch("io_module_rw") + "/a.exr";
     Image img(8, 4, 3);
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i) * 0.25f;
