@@ -54,6 +54,6 @@ install(FILES ${CMAKE_BINARY_DIR}/cmake/sphmap.pc DESTINATION ${CMAKE_INSTALL_LI
 if(SPHMAP_BUILD_TESTS AND NOT SPHMAP_SANITIZE)
   add_test(NAME Install.PackageExamplesAndPython
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
-            "$<IF:$<BOOL:${SPHMAP_BUILD_PYTHON}>,${SPHMAP_PYTHON},>")
+            "$<IF:$<BOOL:${SPHMAP_BUILD_PYTHON}>,${SPHMAP_PYTHON},>" ${CMAKE_INSTALL_LIBDIR} "${SPHMAP_PYTHON_INSTALL_DIR}")
   set_tests_properties(Install.PackageExamplesAndPython PROPERTIES TIMEOUT 600 LABELS install)
 endif()

@@ -7,11 +7,14 @@
 #      outputs must equal, value for value, what the installed sphmap command writes;
 #   3. import the Python module from the moved tree (PYTHONPATH) and check that it opened the
 #      I/O module of that tree.
-# Usage: install_test.sh BUILD SOURCE [PYTHON]   (PYTHON empty: the Python module is not built)
+# Usage: install_test.sh BUILD SOURCE PYTHON LIBDIR PYDIR   (PYTHON empty: the module is not built;
+#        LIBDIR, PYDIR: the library and Python folders under the prefix, as configured)
 set -euo pipefail
 BUILD=$(cd "$1" && pwd)
 SRC=$(cd "$2" && pwd)
-PYTHON=${3:-}
+PYTHON=$3
+LIB=$4
+PYDIR=$5
 T=$BUILD/test_tmp/install
 rm -rf "$T"
 mkdir -p "$T"
@@ -23,8 +26,8 @@ step "cmake --install to $T/prefix, moved to $T/moved"
 cmake --install "$BUILD" --prefix "$T/prefix" >"$T/install.log"
 mv "$T/prefix" "$T/moved"
 P=$T/moved
-for f in bin/sphmap lib/libsphmap.a lib/libsphmap.so lib/libsphmap_io.so include/sphmap/projection.h \
-         lib/cmake/sphmap/sphmapConfig.cmake lib/cmake/sphmap/sphmapTargets.cmake lib/pkgconfig/sphmap.pc \
+for f in bin/sphmap $LIB/libsphmap.a $LIB/libsphmap.so $LIB/libsphmap_io.so include/sphmap/projection.h \
+         $LIB/cmake/sphmap/sphmapConfig.cmake $LIB/cmake/sphmap/sphmapTargets.cmake $LIB/pkgconfig/sphmap.pc \
          share/sphmap/shaders; do
   [[ -e $P/$f ]] || die "the install has no $f"
 done
@@ -58,27 +61,29 @@ cmake -S "$SRC/examples" -B "$T/example-cmake" -G Ninja -DCMAKE_PREFIX_PATH="$P"
   { cat "$T/example-cmake.log"; die "configuring examples/ against the install failed"; }
 cmake --build "$T/example-cmake" >>"$T/example-cmake.log" || { cat "$T/example-cmake.log"; die "building examples/ failed"; }
 # The shared build links the installed libsphmap.so, the static one none.
-ldd "$T/example-cmake/sphere_glossy" | grep -qF "$P/lib/libsphmap.so" || die "sphere_glossy does not load $P/lib/libsphmap.so"
+ldd "$T/example-cmake/sphere_glossy" | grep -qF "$P/$LIB/libsphmap.so" || die "sphere_glossy does not load $P/$LIB/libsphmap.so"
 if ldd "$T/example-cmake/sphere_glossy_static" | grep -q libsphmap; then die "sphere_glossy_static links libsphmap.so"; fi
 run_example cmake "$T/example-cmake/sphere_glossy"
 run_example cmake_static "$T/example-cmake/sphere_glossy_static"
 
 step "examples/ through pkg-config (separate build folder)"
 mkdir -p "$T/example-pkgconfig"
-export PKG_CONFIG_PATH=$P/lib/pkgconfig
+export PKG_CONFIG_PATH=$P/$LIB/pkgconfig
 [[ $(pkg-config --modversion sphmap) == "$("$P/bin/sphmap" --version | grep -o '[0-9][0-9.]*' | head -1)" ]] ||
   die "sphmap.pc's version $(pkg-config --modversion sphmap) is not the command's"
 # shellcheck disable=SC2046
 c++ -std=c++17 -O2 "$SRC/examples/sphere_glossy.cpp" -o "$T/example-pkgconfig/sphere_glossy" $(pkg-config --cflags --libs sphmap)
 run_example pkgconfig "$T/example-pkgconfig/sphere_glossy"
 
-if [[ -n $PYTHON ]]; then
-  step "the Python module from $P/lib/python3/dist-packages"
-  PYTHONPATH=$P/lib/python3/dist-packages "$PYTHON" - "$P" "$SRC" "$T" <<'EOF'
+if [[ -z $PYTHON ]]; then
+  step "the Python module is not built (SPHMAP_BUILD_PYTHON=OFF): not checked"
+else
+  step "the Python module from $P/$PYDIR"
+  PYTHONPATH=$P/$PYDIR "$PYTHON" - "$P" "$SRC" "$T" "$LIB" "$PYDIR" <<'EOF'
 import sys
-prefix, src, tmp = sys.argv[1:4]
+prefix, src, tmp, lib, pydir = sys.argv[1:6]
 import sphmap
-assert sphmap.__file__.startswith(prefix + "/lib/python3/dist-packages/"), sphmap.__file__
+assert sphmap.__file__.startswith(f"{prefix}/{pydir}/"), sphmap.__file__
 env = sphmap.load(src + "/data/courtyard.exr")
 ball = sphmap.convert(env, "latlong", "sphere", size=128, filter="bilinear")
 ref = sphmap.load(tmp + "/ref_sphere.exr")
@@ -86,7 +91,7 @@ assert (ball == ref).all(), "the module's sphere map differs from the installed 
 # The I/O module this process opened is the moved install's, found beside its libsphmap.so.
 maps = open("/proc/self/maps").read()
 loaded = sorted({l.split()[-1] for l in maps.splitlines() if "libsphmap" in l})
-assert prefix + "/lib/libsphmap_io.so" in loaded and prefix + "/lib/libsphmap.so.0.1.0" in loaded, loaded
+assert f"{prefix}/{lib}/libsphmap_io.so" in loaded and f"{prefix}/{lib}/libsphmap.so.{sphmap.__version__}" in loaded, loaded
 print("python: sphmap", sphmap.__version__, "from", sphmap.__file__, "; opened", ", ".join(loaded))
 EOF
 fi
