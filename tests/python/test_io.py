@@ -1,6 +1,4 @@
 # load, save, info, fix_bad_pixels: files as the command line reads and writes them.
-import json
-import warnings
 
 import numpy as np
 import pytest
