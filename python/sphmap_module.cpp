@@ -37,6 +37,39 @@
 namespace py = pybind11;
 using namespace sphmap;
 
+/// An image argument: any Python object, checked by viewOf (so that a wrong one gets a message
+/// naming the argument, not pybind11's generic one); named as the array it must be in help().
+struct ImageArg {
+    py::object obj;
+    operator py::handle() const { return obj; }
+};
+/// The directions argument of positions (any array-like of shape (..., 3)).
+struct DirsArg {
+    py::object obj;
+    operator py::handle() const { return obj; }
+};
+
+namespace pybind11::detail {
+template <>
+struct type_caster<ImageArg> {
+    PYBIND11_TYPE_CASTER(ImageArg, const_name("numpy.ndarray[float32, H×W×C]"));
+    bool load(handle src, bool) {
+        value.obj = reinterpret_borrow<object>(src);
+        return true;
+    }
+    static handle cast(const ImageArg& v, return_value_policy, handle) { return v.obj.inc_ref(); }
+};
+template <>
+struct type_caster<DirsArg> {
+    PYBIND11_TYPE_CASTER(DirsArg, const_name("numpy.ndarray[..., 3]"));
+    bool load(handle src, bool) {
+        value.obj = reinterpret_borrow<object>(src);
+        return true;
+    }
+    static handle cast(const DirsArg& v, return_value_policy, handle) { return v.obj.inc_ref(); }
+};
+} // namespace pybind11::detail
+
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -397,7 +430,7 @@ py::dict infoPy(const std::string& path) {
     return infoDict(*r);
 }
 
-std::vector<std::string> savePy(const std::string& path, const py::handle& imgObj, const std::optional<std::string>& layoutName_,
+std::vector<std::string> savePy(const std::string& path, const ImageArg& imgObj, const std::optional<std::string>& layoutName_,
                               bool half, double exposure, const std::string& display, bool overwrite) {
     const ArrayView v = viewOf(imgObj, "img");
     std::optional<Layout> layout;
@@ -438,7 +471,7 @@ std::vector<std::string> savePy(const std::string& path, const py::handle& imgOb
     return written;
 }
 
-py::array fixBad(const py::handle& imgObj, const std::string& policyName) {
+py::array fixBad(const ImageArg& imgObj, const std::string& policyName) {
     const ArrayView v = viewOf(imgObj, "img");
     const auto policy = badPixelsArg(policyName, "policy");
     if (!policy) throw py::value_error("policy: 'error' repairs nothing (allowed: zero, fill)");
@@ -460,7 +493,7 @@ py::array fixBad(const py::handle& imgObj, const std::string& policyName) {
 
 // ---- convert
 
-py::object convertPy(const py::handle& imgObj, const std::string& srcLayout, const std::string& dstLayout, const py::object& sizeObj,
+py::object convertPy(const ImageArg& imgObj, const std::string& srcLayout, const std::string& dstLayout, const py::object& sizeObj,
                    const std::string& filterName_, const py::object& rotateObj, bool alpha, int threads, bool withStats) {
     const ArrayView v = viewOf(imgObj, "img");
     const Layout from = layoutArg(srcLayout, "src_layout");
@@ -555,7 +588,7 @@ std::vector<std::unique_ptr<Kernel>> sigmaKernels(const py::handle& value, const
     return kernels;
 }
 
-py::object blurPy(const py::handle& imgObj, const std::string& layoutText, const py::object& sigma, const std::optional<double>& kappa,
+py::object blurPy(const ImageArg& imgObj, const std::string& layoutText, const py::object& sigma, const std::optional<double>& kappa,
                 const std::optional<double>& phong, const std::optional<double>& blinn, const std::optional<double>& ggx,
                 bool irradiance, const std::optional<double>& imageSigma, const std::optional<int>& levels, const py::object& sigmas,
                 const std::string& method, double maxError, const std::optional<double>& tail,
@@ -774,7 +807,7 @@ std::optional<BallOutline> givenOutline(const py::object& circle, const py::obje
     return std::nullopt;
 }
 
-py::dict detectBallPy(const py::handle& photoObj, const CameraArgs& camArgs, const std::string& fitText, const py::object& circle,
+py::dict detectBallPy(const ImageArg& photoObj, const CameraArgs& camArgs, const std::string& fitText, const py::object& circle,
                       int coarseSize, int rays, bool overlay) {
     const ArrayView v = viewOf(photoObj, "photo");
     const FitKind fit = fitArg(fitText);
@@ -809,7 +842,7 @@ py::dict detectBallPy(const py::handle& photoObj, const CameraArgs& camArgs, con
     return d;
 }
 
-py::object cropPy(const py::handle& photoObj, const std::string& dstLayout, const py::object& sizeObj, const std::string& filterText,
+py::object cropPy(const ImageArg& photoObj, const std::string& dstLayout, const py::object& sizeObj, const std::string& filterText,
                 const py::object& rotateObj, const CameraArgs& camArgs, const std::optional<double>& distance,
                 const std::optional<double>& ballDiameter, const py::object& circle, const py::object& ellipse,
                 const std::string& fitText, int candidate, double minConfidence, bool orthographic, int threads, bool withInfo) {
@@ -964,7 +997,7 @@ py::dict regionDict(const RegionError& r) {
     return d;
 }
 
-py::dict comparePy(const py::handle& aObj, const std::string& layoutA, const py::handle& bObj, const std::string& layoutB, int grid,
+py::dict comparePy(const ImageArg& aObj, const std::string& layoutA, const ImageArg& bObj, const std::string& layoutB, int grid,
                  bool useAlpha, int threads) {
     const ArrayView va = viewOf(aObj, "a"), vb = viewOf(bObj, "b");
     const Layout la = layoutArg(layoutA, "layout_a"), lb = layoutArg(layoutB, "layout_b");
@@ -1028,7 +1061,7 @@ py::tuple directionsPy(const std::string& layoutText, int width, int height, int
     return py::make_tuple(dirs, valid);
 }
 
-py::tuple positionsPy(const std::string& layoutText, const py::handle& dirsObj, int width, int height, int threads) {
+py::tuple positionsPy(const std::string& layoutText, const DirsArg& dirsObj, int width, int height, int threads) {
     const Layout layout = layoutArg(layoutText, "layout");
     checkMapSize(layout, width, height);
     threadsArg(threads);
@@ -1294,7 +1327,7 @@ Examples:
 
     m.def(
         "detect_ball",
-        [](const py::handle& photo, const std::optional<double>& hfov, const std::optional<double>& focalPx,
+        [](const ImageArg& photo, const std::optional<double>& hfov, const std::optional<double>& focalPx,
            const std::optional<double>& focalMm, const std::optional<double>& sensorMm, const std::optional<double>& focal35mm,
            const py::object& principalPoint, const std::string& fit, const py::object& circle, int coarseSize, int rays,
            bool overlay) {
@@ -1340,7 +1373,7 @@ Example:
 
     m.def(
         "crop",
-        [](const py::handle& photo, const std::string& dstLayout, const py::object& size, const std::string& filter,
+        [](const ImageArg& photo, const std::string& dstLayout, const py::object& size, const std::string& filter,
            const py::object& rotate, const std::optional<double>& hfov, const std::optional<double>& focalPx,
            const std::optional<double>& focalMm, const std::optional<double>& sensorMm, const std::optional<double>& focal35mm,
            const py::object& principalPoint, const std::optional<double>& distance, const std::optional<double>& ballDiameter,
