@@ -61,16 +61,20 @@ cmake -S "$SRC/examples" -B "$T/example-cmake" -G Ninja -DCMAKE_PREFIX_PATH="$P"
   { cat "$T/example-cmake.log"; die "configuring examples/ against the install failed"; }
 cmake --build "$T/example-cmake" >>"$T/example-cmake.log" || { cat "$T/example-cmake.log"; die "building examples/ failed"; }
 # The shared build links the installed libsphmap.so, the static one none.
-ldd "$T/example-cmake/sphere_glossy" | grep -qF "$P/$LIB/libsphmap.so" || die "sphere_glossy does not load $P/$LIB/libsphmap.so"
-if ldd "$T/example-cmake/sphere_glossy_static" | grep -q libsphmap; then die "sphere_glossy_static links libsphmap.so"; fi
+# (ldd's output kept first: `ldd | grep -q` fails under pipefail when grep exits early.)
+libs=$(ldd "$T/example-cmake/sphere_glossy")
+grep -qF "$P/$LIB/libsphmap.so" <<<"$libs" || die "sphere_glossy does not load $P/$LIB/libsphmap.so: $libs"
+libs=$(ldd "$T/example-cmake/sphere_glossy_static")
+if grep -q libsphmap <<<"$libs"; then die "sphere_glossy_static links libsphmap.so: $libs"; fi
 run_example cmake "$T/example-cmake/sphere_glossy"
 run_example cmake_static "$T/example-cmake/sphere_glossy_static"
 
 step "examples/ through pkg-config (separate build folder)"
 mkdir -p "$T/example-pkgconfig"
 export PKG_CONFIG_PATH=$P/$LIB/pkgconfig
-[[ $(pkg-config --modversion sphmap) == "$("$P/bin/sphmap" --version | grep -o '[0-9][0-9.]*' | head -1)" ]] ||
-  die "sphmap.pc's version $(pkg-config --modversion sphmap) is not the command's"
+version=$("$P/bin/sphmap" --version)  # "sphmap 0.1.0"
+[[ $(pkg-config --modversion sphmap) == "${version##* }" ]] ||
+  die "sphmap.pc's version $(pkg-config --modversion sphmap) is not the command's ($version)"
 # shellcheck disable=SC2046
 c++ -std=c++17 -O2 "$SRC/examples/sphere_glossy.cpp" -o "$T/example-pkgconfig/sphere_glossy" $(pkg-config --cflags --libs sphmap)
 run_example pkgconfig "$T/example-pkgconfig/sphere_glossy"
