@@ -13,6 +13,8 @@ option(SPHMAP_BUILD_TESTS "Build the tests" ON)
 option(SPHMAP_BUILD_BENCH "Build the benchmark programs" ON)
 option(SPHMAP_BUILD_VIEWER "Build sphmap-view (GLFW + OpenGL 3.3)" ON)
 option(SPHMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# The portable code only: no SSE2 reads, no AVX2 kernels (what a CPU other than x86 builds anyway).
+option(SPHMAP_NO_SIMD "Compile the SIMD paths out (the portable code gives the same results)" OFF)
 # The Python module (python/, pybind11 + NumPy); off by default under the sanitizers, whose runtime
 # an uninstrumented interpreter cannot load.
 if(SPHMAP_SANITIZE)
@@ -91,6 +93,9 @@ target_link_libraries(sphmap_objects PRIVATE glm::glm OpenColorIO::OpenColorIO T
 # exported functions into each other (the code the programs run is the same as before).
 target_compile_options(sphmap_objects PRIVATE -Wall -Wextra -O3 -fno-semantic-interposition)
 target_compile_definitions(sphmap_objects PRIVATE GLM_FORCE_XYZW_ONLY)
+if(SPHMAP_NO_SIMD)
+  target_compile_definitions(sphmap_objects PRIVATE SPHMAP_NO_SIMD)
+endif()
 add_library(sphmap STATIC $<TARGET_OBJECTS:sphmap_objects>)
 add_library(sphmap_shared SHARED $<TARGET_OBJECTS:sphmap_objects>)
 set_target_properties(sphmap_shared PROPERTIES OUTPUT_NAME sphmap VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
