@@ -1001,7 +1001,7 @@ py::dict comparePy(const ImageArg& aObj, const std::string& layoutA, const Image
                  bool useAlpha, int threads) {
     const ArrayView va = viewOf(aObj, "a"), vb = viewOf(bObj, "b");
     const Layout la = layoutArg(layoutA, "layout_a"), lb = layoutArg(layoutB, "layout_b");
-    if (grid != 0 && (grid < 8 || grid > 8192)) throw py::value_error("grid: expected 8 to 8192 (0: from the finer map), got " + std::to_string(grid));
+    if (grid != 0 && (grid < 8 || grid > 8192)) throw py::value_error("grid: expected 8 to 8192 (0: texel by texel or on the finer map), got " + std::to_string(grid));
     threadsArg(threads);
     if (Status s = checkLayoutSize(la, va.width, va.height); !s) throw py::value_error("a: " + s.message());
     if (Status s = checkLayoutSize(lb, vb.width, vb.height); !s) throw py::value_error("b: " + s.message());
@@ -1020,6 +1020,8 @@ py::dict comparePy(const ImageArg& aObj, const std::string& layoutA, const Image
     py::dict d;
     d["layout_a"] = std::string(layoutName(la));
     d["layout_b"] = std::string(layoutName(lb));
+    d["grid"] = compareGridName(r.grid);
+    d["grid_size"] = py::make_tuple(r.gridWidth, r.gridHeight);
     d["all"] = regionDict(r.all);
     d["front"] = regionDict(r.front);
     d["rim"] = regionDict(r.rim);
@@ -1433,16 +1435,18 @@ Examples:
           py::arg("grid") = 0, py::arg("use_alpha") = true, py::arg("threads") = 0,
           R"(Error between map `a` and the reference `b` (any layouts), as `sphmap compare --json` prints it.
 
-Both maps are sampled (bilinear, seam-aware) at the texel centres of a common latlong grid and
-weighted by solid angle. Texels with alpha < 0.5 in either map are left out (use_alpha=False
-keeps them).
+Maps of one layout and size are compared texel by texel. Otherwise the coarser map is sampled
+(bilinear, seam-aware) at the texel centres of the finer one; grid=H samples both on a latlong
+grid 2H×H instead. Each texel is weighted by its solid angle. Texels with alpha < 0.5 in either
+map are left out (use_alpha=False keeps them).
 
 Parameters:
     a, layout_a   the map to measure and its layout
     b, layout_b   the reference and its layout
-    grid          height of the common latlong grid, 8 to 8192 (0: from the finer map)
+    grid          0 (the default: as above), or the height of a common latlong grid, 8 to 8192
 
-Returns a dict with layout_a, layout_b and three regions, "all" (the whole sphere), "front"
+Returns a dict with layout_a, layout_b, grid (which grid: "texel by texel", "on a's grid",
+"on b's grid", "common latlong grid"), grid_size (width, height) and three regions, "all" (the whole sphere), "front"
 (the +z hemisphere) and "rim" (more than 150° from +z), each a dict: rel_rmse
 (sqrt(∫|a-b|²dω / ∫|b|²dω)), flux_a, flux_b, flux_error ((∫a - ∫b)/∫b), max_abs, p99_abs,
 psnr_db (after the tonemap (x/(1+x))^(1/2.2)), solid_angle_sr, samples.

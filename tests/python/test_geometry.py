@@ -18,12 +18,15 @@ def test_compare_equals_the_cli_json(courtyard, courtyard_path, cli, tmp):
     _, out, _ = cli("compare", tmp / "cube.exr", courtyard_path, "--json")
     ref = json.loads(out)
     assert r["layout_a"] == ref["layout_a"] and r["layout_b"] == ref["layout_b"]
+    assert r["grid"] == ref["grid"] and list(r["grid_size"]) == ref["grid_size"]
     for region in ("all", "front", "rim"):
         for key, value in ref[region].items():
             assert r[region][key] == value, (region, key)  # the JSON holds every digit
     assert 0 < r["all"]["rel_rmse"] < 0.5
     same = sphmap.compare(courtyard, "latlong", courtyard, "latlong")
-    assert same["all"]["rel_rmse"] == 0 and same["all"]["max_abs"] == 0
+    assert same["all"]["rel_rmse"] == 0 and same["all"]["max_abs"] == 0 and same["grid"] == "texel by texel"
+    on_grid = sphmap.compare(cube, "cube", courtyard, "latlong", grid=64)
+    assert on_grid["grid"] == "common latlong grid" and on_grid["grid_size"] == (128, 64)
 
 
 def test_directions_follow_the_readme_formulas():
