@@ -97,8 +97,9 @@ TEST(IoModule, AFileThatIsNotAModuleIsAnErrorWithTheLoadersReason) {
 }
 
 TEST(IoModule, InProcessReadAndWriteGoThroughTheModule) {
-    // The test program lives in build/tests: the module is found by its build path. A float
-    // TIFF goes through the module (OIIO), an EXR through OpenEXR directly; both exact.
+    // The test program lives in build/tests: the module is found through its run path
+    // (build/bin). A float TIFF goes through the module (OIIO), an EXR through OpenEXR directly;
+    // both exact.
     Image img(8, 4, 3);
     for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i) * 0.25f;
     for (const char* name : {"a.tif", "a.exr"}) {
