@@ -411,6 +411,8 @@ TEST(ShCli, BadOptionsAreUsageErrors) {
              {"--window triangle", "--window"},
              {"--window-width 2", "--window-width"},
              {"--window hanning --window-width -1", "--window-width"},
+             {"--window hanning --window-width 0", "--window-width"},
+             {"--window lanczos --window-width nan", "--window-width"},
              {"--to latlong", "-o"},
              {"--rotate 1,2", "--rotate"},
              {"-o " + dir + "/r.exr --to hexagon", "--to"},

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "command.h"
@@ -15,7 +16,7 @@ namespace {
 struct ShArgs {
     std::string input, output, to, from, size, format, convention = "threejs", window = "none", rotate;
     int bands = 3;
-    double windowWidth = 0;
+    double windowWidth = std::numeric_limits<double>::quiet_NaN();  // NaN: not given (so that 0 is an error)
     bool irradiance = false, json = false;
     InputOptions in;
     OutputOptions out;
@@ -53,9 +54,10 @@ int runSh(const ShArgs& a) {
                          "--irradiance");
     const ShWindow window = choiceOption<ShWindow>(
         a.window, "--window", "window", {{"none", ShWindow::None}, {"hanning", ShWindow::Hanning}, {"lanczos", ShWindow::Lanczos}});
-    if (a.windowWidth != 0 && !(a.windowWidth > 0 && std::isfinite(a.windowWidth)))
+    const bool widthGiven = !std::isnan(a.windowWidth);
+    if (widthGiven && !(a.windowWidth > 0 && std::isfinite(a.windowWidth)))
         throw UsageError("--window-width: expected a positive band count, got " + number(a.windowWidth));
-    if (a.windowWidth != 0 && window == ShWindow::None) throw UsageError("--window-width needs --window hanning or lanczos");
+    if (widthGiven && window == ShWindow::None) throw UsageError("--window-width needs --window hanning or lanczos");
     const Mat3 rotation = rotationOption(a.rotate, "--rotate");
     if (!a.from.empty()) layoutOption(a.from, "--from");
     if (a.output.empty() && (!a.to.empty() || !a.size.empty()))
@@ -69,7 +71,7 @@ int runSh(const ShArgs& a) {
     const auto t0 = std::chrono::steady_clock::now();
     auto radiance = projectSH(loaded.image, **srcProj, a.bands, rotation, globals().threads);
     if (!radiance) throw RuntimeError(radiance.message() + " (" + a.input + ")");
-    const double width = a.windowWidth > 0 ? a.windowWidth : double(a.bands);
+    const double width = widthGiven ? a.windowWidth : double(a.bands);
     const ShCoefficients windowed = applyWindow(*radiance, window, width);
     const ShCoefficients sh = a.irradiance ? irradianceSH(windowed) : windowed;
     const ShCoefficients printed = toConvention(sh, convention, a.irradiance);
@@ -108,8 +110,8 @@ int runSh(const ShArgs& a) {
         j["coefficients"] = std::move(coeffs);
         printJson(j);
     } else if (format == "cpp") {
-        std::printf("// sphmap sh %s: %d bands, %s coefficients\n// basis: %s\n// frame: sphmap world (right-handed, +y up, a latlong's centre +z)\n",
-                    a.input.c_str(), a.bands, quantity.c_str(), basis.c_str());
+        std::printf("// sphmap sh %s: %d bands, %d coefficients of %s\n// basis: %s\n// frame: sphmap world (right-handed, +y up, a latlong's centre +z)\n",
+                    a.input.c_str(), printed.bands, count, quantity.c_str(), basis.c_str());
         std::printf("const float kSphericalHarmonics[%d][3] = {\n", count);
         for (int i = 0; i < count; ++i)
             std::printf("    {%s, %s, %s},  // %s\n", number(printed.c[i].x).c_str(), number(printed.c[i].y).c_str(),
@@ -176,7 +178,8 @@ std::function<int()> setupSh(CLI::App& app) {
     app.add_option("-o,--output", a->output, "Also write the map the coefficients reconstruct (irradiance maps hold E/π, as "
                                              "blur --irradiance)");
     app.add_option("--to", a->to, "Layout of the reconstruction (default: the input's): " + layoutNameList());
-    app.add_option("--size", a->size, "Size of the reconstruction: N or WxH (default: the input's; 128×64 for another layout)");
+    app.add_option("--size", a->size, "Size of the reconstruction: N or WxH (default: the input's; for another layout 64: a 128×64 latlong, "
+                                  "64-texel cube faces, a 64×64 sphere or angular map)");
     addInputOptions(app, a->in);
     addOutputOptions(app, a->out);
     app.footer(R"(Basis: real orthonormal spherical harmonics in sphmap's world frame (right-handed, +y up, the
