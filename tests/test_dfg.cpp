@@ -3,6 +3,7 @@
 // dfg command.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -54,12 +55,15 @@ glm::dvec2 bruteForce(double mu, double roughness, int n) {
 // = 1 − μ·ln(1 + 1/μ) (1 − ln 2 = 0.30685 at μ = 1); the quadrature is converged to 1e-6
 // (DfgQuadrature below), so 1e-5. Multiscatter stores (y, x + y) of the same integrals (1e-12).
 TEST(Dfg, ClosedFormEndpoints) {
+    double worstMirror = 0, worstRough = 0;
     for (double mu : {0.05, 0.25, 0.5, 0.75, 1.0}) {
         const glm::dvec2 m = dfgIntegral(mu, 0.0);
         EXPECT_NEAR(m.x, 1 - std::pow(1 - mu, 5), 1e-12) << mu;
         EXPECT_NEAR(m.y, std::pow(1 - mu, 5), 1e-12) << mu;
+        worstMirror = std::max({worstMirror, std::abs(m.x - (1 - std::pow(1 - mu, 5))), std::abs(m.y - std::pow(1 - mu, 5))});
         const glm::dvec2 r = dfgIntegral(mu, 1.0);
         EXPECT_NEAR(r.x + r.y, 1 - mu * std::log(1 + 1 / mu), 1e-5) << mu;
+        worstRough = std::max(worstRough, std::abs(r.x + r.y - (1 - mu * std::log(1 + 1 / mu))));
         for (double rough : {0.0, 0.3, 1.0}) {
             const glm::dvec2 s = dfgIntegral(mu, rough), ms = dfgIntegral(mu, rough, true);
             EXPECT_NEAR(ms.x, s.y, 1e-12);
@@ -67,6 +71,7 @@ TEST(Dfg, ClosedFormEndpoints) {
         }
     }
     EXPECT_NEAR(dfgIntegral(1.0, 1.0).x + dfgIntegral(1.0, 1.0).y, 1 - std::log(2.0), 1e-5);
+    std::printf("[ dfg ] closed-form endpoints: mirror worst %.2e, roughness 1 worst %.2e\n", worstMirror, worstRough);
 }
 
 // The check: within 1e-3 of an independent brute-force integration on a 16×16 grid of
@@ -88,8 +93,8 @@ TEST(Dfg, AgainstIndependentBruteForceOn16x16Grid) {
 }
 
 // The table's quadrature against one 6× finer in θh and 6× in φ, on a 32² grid that reaches
-// n·v = 1/64 (the grazing corner where the first form of this integrator was 1e-2 off): the
-// measured worst is 3.6e-7; 1e-5 keeps the table's stated accuracy.
+// n·v = 1/64 (the grazing corner, where the visible azimuths close fastest): the measured worst
+// is 3.2e-7; 1e-5 keeps the table's stated accuracy.
 TEST(Dfg, QuadratureConverged) {
     const DfgQuadrature fine{12, 4, 96};
     double worst = 0;

@@ -71,13 +71,9 @@ glm::dvec2 dfgIntegral(double nDotV, double perceptualRoughness, bool multiscatt
     const GaussLegendre& gu = rule(kPointsU);
     const GaussLegendre& gp = rule(kPointsPhi);
     // v = (sin θv, 0, μ); the integrand is symmetric in the half vector's azimuth φ, so
-    // φ ∈ [0, π] is counted twice. Two parts in θh:
-    //  - θh ≤ 45°: the GGX distribution's own variable u, cos²θh = (1 − u)/(1 + (α² − 1)u), whose
-    //    density is D·(n·h) dω_h/2π, so ∫ f dω_l = ∫ f·4(v·h)/(D·(n·h)) du dφ/2π: the peak of a
-    //    small α is spread over all of u ∈ [0, 1/(1 + α²)];
-    //  - θh ≥ 45°: t = cos θh itself (dω_h = dt dφ), where D is flat, and the half vectors near the
-    //    horizon that grazing views need are not squeezed into a sliver of u next to 1.
-    // On each, Gauss–Legendre over the azimuths where n·l > 0, that range in closed form:
+    // φ ∈ [0, π] is counted twice. Over the half vector's polar angle θh, composite
+    // Gauss–Legendre on the cells built below (dω_h = sin θh dθh dφ); at each θh node,
+    // Gauss–Legendre over the azimuths where n·l > 0, that range in closed form:
     // n·l = 2(v·h)(n·h) − μ > 0  ⇔  cos φ > c* = (μ/(2 cos θh) − μ cos θh)/(sin θv sin θh).
     const auto azimuths = [&](double cosH, double sinH, double& ix, double& iy) {
         ix = iy = 0.0;
