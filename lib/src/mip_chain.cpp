@@ -36,7 +36,7 @@ int layoutMipCount(Layout layout, glm::ivec2 base) {
 Status checkMipBase(Layout layout, glm::ivec2 base) {
     if (layout == Layout::CubeStrip) {
         if (base.y != 6 * base.x || !powerOfTwo(base.x))
-            return Status::error("a mip-mapped cube needs faces of 2^k texels (16, 32, ... 1024), got faces of " +
+            return Status::error("a mip-mapped cube needs faces of 2^k texels (1, 2, 4, ... 256, 512, ...), got faces of " +
                                  std::to_string(base.x) + " (" + sizeText(base) + ")");
         return {};
     }
