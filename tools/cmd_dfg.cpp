@@ -48,7 +48,7 @@ int runDfg(const DfgArgs& a) {
 std::function<int()> setupDfg(CLI::App& app) {
     auto a = std::make_shared<DfgArgs>();
     app.add_option("-o,--output", a->output, "Output table: .exr (float), .png (8-bit, linear values), .hdr, .tif")->required();
-    app.add_option("--size", a->size, "Table size in texels (square), 1 to 1024 (128: about 3 s on two cores)")->capture_default_str();
+    app.add_option("--size", a->size, "Table size in texels (square), 1 to 1024 (128: about 2 s, 1.7 s of CPU; the time grows with size²)")->capture_default_str();
     app.add_flag("--multiscatter", a->multiscatter,
                  "Store (∫Fc·DV·cos, ∫DV·cos) instead of (scale, bias): for mix(x, y, f0) and the energy compensation "
                  "1 + f0·(1/y − 1), as Filament's multiscatter DFG");

@@ -33,7 +33,7 @@ glm::dvec2 dfgIntegral(double nDotV, double perceptualRoughness, bool multiscatt
 /// at the top of the image) holds perceptual roughness 1 − (y + 0.5)/size, so roughness grows
 /// upward and the image, uploaded bottom row first as GL does, is sampled at
 /// (n·v, perceptual roughness) on texel centres.
-/// size 1 to 1024 (128 takes about 3 s on two cores; the time grows with size²). Progress goes to
+/// size 1 to 1024 (128 takes about 1.7 s of CPU; the time grows with size²). Progress goes to
 /// the reporter ("dfg").
 Result<Image> dfgTable(int size, bool multiscatter = false, int threads = 0, const Reporter& reporter = {});
 
