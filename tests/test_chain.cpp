@@ -5,8 +5,10 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -392,6 +394,113 @@ TEST(Chain, DownsampleKeepsConstantsAndFlux) {
             EXPECT_NEAR(flux(*m, 1) / flux(im, 1), 1.0, 1e-5) << layoutName(layout) << " level " << l;
         }
     }
+}
+
+/// A PFM (portable float map: the header, then float rows bottom to top, little-endian) of a
+/// `w`×`h` latlong, gray (1 channel) or RGB, with a NaN block and one +Inf in it. sphmap reads it
+/// through OpenImageIO; PFM is used because sphmap's own writers never write NaN.
+std::string writeBadPfm(const std::string& path, int w, int h, int channels) {
+    std::ofstream f(path, std::ios::binary);
+    f << (channels == 1 ? "Pf" : "PF") << "\n" << w << " " << h << "\n-1.0\n";
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < channels; ++c) {
+                float v = 0.25f + 0.5f * float(x) / float(w) + 0.1f * float(c);
+                if (x >= 10 && x < 14 && y >= 5 && y < 8 && c == 0) v = std::numeric_limits<float>::quiet_NaN();
+                if (x == 30 && y == 20) v = std::numeric_limits<float>::infinity();
+                f.write(reinterpret_cast<const char*>(&v), sizeof v);
+            }
+    return path;
+}
+
+/// The entries of a folder, sorted (to see that a failed write left nothing behind).
+std::vector<std::string> listing(const std::string& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// An input with NaN and Inf (repaired on reading, as every command does) gives finite chains:
+// every mip level of the EXR read back through OpenImageIO, and every KTX2 texel as ktx-parse
+// reads it (check_ktx2.mjs counts NaN/Inf as a problem). A gray input's KTX2 has R = G = B
+// and alpha 1 (exact: copies of one float).
+TEST(Chain, BadPixelsAndGrayInputsGiveFiniteChains) {
+    const std::string dir = test::scratch("chain_bad_pixels");
+    const std::string rgb = writeBadPfm(dir + "/rgb.pfm", 128, 64, 3), gray = writeBadPfm(dir + "/gray.pfm", 128, 64, 1);
+    auto r = sphmap("blur " + rgb + " -o " + dir + "/chain.exr --levels 3 --mips --to cube --size 16");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("NaN"), std::string::npos) << "the repair is reported: " << r.output;
+    const int levels = mipLevels(dir + "/chain.exr");
+    ASSERT_EQ(levels, 7);  // faces 16 … 1, then 1×3 and 1×1
+    for (int l = 0; l < levels; ++l) {
+        const Level level = readLevel(dir + "/chain.exr", l);
+        ASSERT_FALSE(level.pixels.empty()) << "level " << l;
+        for (float v : level.pixels) ASSERT_TRUE(std::isfinite(v)) << "level " << l;
+    }
+    for (const auto& [in, name] : {std::pair{rgb, "rgb"}, std::pair{gray, "gray"}}) {
+        const std::string file = dir + "/" + name + ".ktx2";
+        r = sphmap("blur " + in + " -o " + file + " --levels 3 --mips --to cube --size 16 --half");
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const KtxRead k = readWithKtxParse(file);
+        EXPECT_EQ(k.summary["problems"].size(), 0u) << k.summary["problems"].dump();
+        ASSERT_EQ(k.records.size(), size_t(7) * 6 * (16 * 16 + 8 * 8 + 4 * 4));
+        if (std::string(name) == "gray")
+            for (size_t at = 0; at < k.records.size(); at += 7) {
+                ASSERT_EQ(k.records[at + 3], k.records[at + 4]) << "texel " << at / 7;
+                ASSERT_EQ(k.records[at + 3], k.records[at + 5]) << "texel " << at / 7;
+                ASSERT_EQ(k.records[at + 6], 1.0f) << "texel " << at / 7;
+            }
+    }
+}
+
+// A chain is written whole or not at all and never over its input: an output that is a folder or
+// a device (here a link to /dev/full) is refused with the file named (exit 1) and nothing is left
+// beside it; -o naming the input is a usage error (exit 2) and the input keeps its bytes; an
+// existing chain is replaced by a complete one.
+TEST(Chain, FailedWritesLeaveNothingAndInputsStay) {
+    const std::string dir = test::scratch("chain_writes");
+    const std::string in = dir + "/in.exr";
+    auto r = sphmap("convert " + kInput + " -o " + in + " --to latlong --size 128x64 -q");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::filesystem::create_directory(dir + "/folder.exr");
+    std::filesystem::create_directory(dir + "/folder.ktx2");
+    std::filesystem::create_symlink("/dev/full", dir + "/full.exr");
+    std::filesystem::create_symlink("/dev/full", dir + "/full.ktx2");
+    const auto before = listing(dir);
+    const auto inSize = std::filesystem::file_size(in);
+    const auto inTime = std::filesystem::last_write_time(in);
+    struct Case {
+        std::string args, says;
+        int exitCode;
+    };
+    const std::string chain = " --levels 3 --mips --to cube --size 16 -q";
+    const std::vector<Case> cases = {
+        {"blur " + in + " -o " + dir + "/folder.exr" + chain, "folder.exr", 1},
+        {"blur " + in + " -o " + dir + "/folder.ktx2" + chain, "folder.ktx2", 1},
+        {"blur " + in + " -o " + dir + "/full.exr" + chain, "full.exr", 1},
+        {"blur " + in + " -o " + dir + "/full.ktx2" + chain, "full.ktx2", 1},
+        {"convert " + in + " -o " + dir + "/full.ktx2 --to cube --size 8 -q", "full.ktx2", 1},
+        {"blur " + in + " -o " + dir + "/missing/chain.exr" + chain, "missing", 1},
+        {"blur " + in + " -o " + in + chain, "overwrite the input", 2},
+        {"blur " + in + " -o " + dir + "/./in.exr" + chain, "overwrite the input", 2},
+    };
+    for (const auto& c : cases) {
+        r = sphmap(c.args);
+        EXPECT_EQ(r.exitCode, c.exitCode) << c.args << "\n" << r.output;
+        EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << "\n" << r.output;
+        EXPECT_EQ(listing(dir), before) << c.args << ": a file left behind";
+    }
+    EXPECT_EQ(std::filesystem::file_size(in), inSize);
+    EXPECT_EQ(std::filesystem::last_write_time(in), inTime);
+    EXPECT_TRUE(std::filesystem::is_empty(dir + "/folder.exr"));
+
+    // Replacing: a 3-level chain over a 2-level one, the file read back complete.
+    for (const std::string levels : {"2", "3"}) {
+        r = sphmap("blur " + in + " -o " + dir + "/c.ktx2 --levels " + levels + " --mips --to cube --size 16 -q");
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+    }
+    EXPECT_EQ(readWithKtxParse(dir + "/c.ktx2").summary["levelCount"], 3);
 }
 
 TEST(Chain, BadOptionsAreUsageErrors) {
