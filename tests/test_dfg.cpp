@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
 
 #include "sphmap/dfg.h"
@@ -166,6 +167,14 @@ TEST(DfgCli, SpellingWorksAsWritten) {
         EXPECT_EQ(b.exitCode, 2) << args << ": " << b.output;
         EXPECT_NE(b.output.find(word), std::string::npos) << args << ": " << b.output;
     }
+    // An output that is a folder: refused with the file named (exit 1), nothing left beside it.
+    const std::string folder = test::scratch("dfg_cli_folder");
+    std::filesystem::create_directory(folder + "/t.exr");
+    const auto f = test::sphmap("dfg -o " + folder + "/t.exr --size 4 -q");
+    EXPECT_EQ(f.exitCode, 1) << f.output;
+    EXPECT_NE(f.output.find("t.exr"), std::string::npos) << f.output;
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(folder), std::filesystem::directory_iterator()), 1);
+    EXPECT_TRUE(std::filesystem::is_empty(folder + "/t.exr"));
     const auto help = test::sphmap("dfg --help");
     EXPECT_EQ(help.exitCode, 0);
     EXPECT_NE(help.output.find("Examples:"), std::string::npos);

@@ -8,7 +8,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -347,6 +349,28 @@ TEST(ShWindows, WeightsAndRingingOfASun) {
     EXPECT_DOUBLE_EQ(applyWindow(r, ShWindow::Hanning, 6).c[0].x, r.c[0].x);
 }
 
+// Texels that are NaN or Inf (an image a library user passes unrepaired) are left out of the
+// projection: the coefficients are finite and equal those of the same image with the texels set
+// to 0 (the same sums in the same order: exact), and the reconstruction is finite.
+TEST(ShProjection, NonFiniteTexelsAreLeftOut) {
+    const auto p = proj(Layout::LatLong, 64, 32);
+    Image bad(64, 32, 3, 0.5f), zeroed(64, 32, 3, 0.5f);
+    for (int y = 4; y < 8; ++y)
+        for (int x = 10; x < 20; ++x) {
+            bad.at(x, y)[x % 3] = (x % 2) ? std::numeric_limits<float>::quiet_NaN() : -std::numeric_limits<float>::infinity();
+            for (int c = 0; c < 3; ++c) zeroed.at(x, y)[c] = 0.0f;
+        }
+    auto a = projectSH(bad, *p, 4), b = projectSH(zeroed, *p, 4);
+    ASSERT_TRUE(a.ok() && b.ok());
+    for (int i = 0; i < 16; ++i)
+        for (int c = 0; c < 3; ++c) {
+            ASSERT_TRUE(std::isfinite(a->c[i][c])) << i;
+            EXPECT_EQ(a->c[i][c], b->c[i][c]) << "coefficient " << i << " channel " << c;
+        }
+    const Image m = renderSH(*a, *p);
+    for (float v : m.pixels) ASSERT_TRUE(std::isfinite(v));
+}
+
 // The spellings of the issue through the CLI: coefficients printed as text and JSON, with and
 // without --irradiance, equal to the library's (JSON keeps 17 digits: 1e-12 relative); the
 // reconstruction written at the size asked, equal to renderSH (float: 1e-6 relative).
@@ -423,6 +447,16 @@ TEST(ShCli, BadOptionsAreUsageErrors) {
         EXPECT_NE(r.output.find(word), std::string::npos) << args << ": " << r.output;
     }
     EXPECT_EQ(test::sphmap("sh " + dir + "/missing.exr").exitCode, 1);
+    // -o naming the input: a usage error, the input untouched (its size and time kept).
+    const auto size = std::filesystem::file_size(in);
+    const auto time = std::filesystem::last_write_time(in);
+    for (const std::string& o : {in, dir + "/./env.exr"}) {
+        const auto r = test::sphmap("sh " + in + " -q -o " + o);
+        EXPECT_EQ(r.exitCode, 2) << o << ": " << r.output;
+        EXPECT_NE(r.output.find("overwrite the input"), std::string::npos) << r.output;
+    }
+    EXPECT_EQ(std::filesystem::file_size(in), size);
+    EXPECT_EQ(std::filesystem::last_write_time(in), time);
     const auto help = test::sphmap("sh --help");
     EXPECT_EQ(help.exitCode, 0);
     EXPECT_NE(help.output.find("Examples:"), std::string::npos);
