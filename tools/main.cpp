@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, onSignal);
 
     CLI::App app{"sphmap: sphere maps and other environment maps: crop mirror-ball photos, convert layouts,\n"
-                 "blur on the sphere, compare and inspect.",
+                 "blur on the sphere (prefiltered chains as mip-mapped EXR or KTX2), spherical harmonics, the DFG\n"
+                 "table, compare and inspect.",
                  "sphmap"};
     app.footer(kFooter);
     app.require_subcommand(1, 1);
