@@ -353,6 +353,8 @@ TEST(Chain, Ktx2FromConvertIsOneLevel) {
 TEST(Chain, Ktx2FaceOrientationIsTheCubeMapRule) {
     // The writer's face turn, against sphmap's projection: the texel it stores at KTX2 face f,
     // (i, j) is the one sphmap's cube shows in the direction the cube-map rule gives (i, j).
+    // The direction lands on that texel's centre: exact but for double rounding in the
+    // projection (1e-9 of a texel).
     const int n = 8;
     auto proj = makeProjection(Layout::CubeStrip, n, 6 * n);
     ASSERT_TRUE(proj.ok());
