@@ -187,7 +187,8 @@ latlong's centre +z), polar axis +z, coefficient l(l+1)+m: L00, L1-1 (y), L10 (z
 L2-1 (yz), L20 (3z²-1), L21 (xz), L22 (x²-y²), ... (three.js's SphericalHarmonics3 order and signs).
 
 Examples:
-  sphmap sh probe.exr --bands 3                   (radiance: three.js LightProbe.sh.fromArray)
+  sphmap sh probe.exr --bands 3                   (radiance: what three.js's LightProbe.sh holds)
+  sphmap sh probe.exr --bands 3 --json            (its "coefficients", flattened, for LightProbe.sh.fromArray)
   sphmap sh probe.exr --bands 3 --irradiance --json
   sphmap sh probe.exr --bands 3 --irradiance --convention filament-shader --format cpp
   sphmap sh probe.exr --bands 3 --to latlong --size 256x128 -o rec.exr
