@@ -505,6 +505,27 @@ TEST(Chain, FailedWritesLeaveNothingAndInputsStay) {
     EXPECT_EQ(readWithKtxParse(dir + "/c.ktx2").summary["levelCount"], 3);
 }
 
+// A disk that fills while a chain is written: the write fails with the reason and the file
+// named, within the time limit (OpenEXR's tiled writer, writing to the file itself, waited
+// forever here), and nothing is left. ulimit -f 64 (64 KiB) is the full disk: every chain here
+// is larger (64² cube faces, float).
+TEST(Chain, AFullDiskFailsTheWriteInsteadOfHanging) {
+    const std::string dir = test::scratch("chain_full_disk");
+    for (const char* name : {"c.exr", "c.ktx2"}) {
+        SCOPED_TRACE(name);
+        const std::string out = dir + "/" + name;
+        const auto r = test::run("bash -c \"trap '' XFSZ; ulimit -f 64; timeout 120 " + std::string(SPHMAP_BIN) + " blur " +
+                                 kInput + " -o " + out + " --levels 3 --mips --to cube --size 64 -q\"");
+        EXPECT_EQ(r.exitCode, 1) << "124 is the time limit: " << r.output;
+        EXPECT_NE(r.output.find(out), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+        EXPECT_TRUE(listing(dir).empty()) << r.output;
+    }
+    // Without the limit the same command succeeds (the failures above were the limit's).
+    const auto ok = sphmap("blur " + kInput + " -o " + dir + "/c.exr --levels 3 --mips --to cube --size 64 -q");
+    EXPECT_EQ(ok.exitCode, 0) << ok.output;
+}
+
 TEST(Chain, BadOptionsAreUsageErrors) {
     const std::string dir = test::scratch("chain_usage");
     struct Case {

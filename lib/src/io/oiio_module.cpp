@@ -3,9 +3,14 @@
 // opened with dlopen by io_loader.cpp on the first image read or write.
 #include "io/io_module.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <initializer_list>
 #include <memory>
@@ -178,6 +183,14 @@ WriteResult writeMipmappedFile(const char* path, const MipWriteRequest* r, std::
         *error = std::string("the ") + out->format_name() + " writer cannot write mip-mapped files";
         return WriteResult::UnknownFormat;
     }
+    // Encoded in memory, then written with checked writes: OpenEXR's tiled writer waits forever
+    // when the disk fills under it (OpenEXR 3.1; oiiotool -otex hangs the same way).
+    if (!out->supports("ioproxy")) {
+        *error = std::string("the ") + out->format_name() + " writer cannot write to memory";
+        return WriteResult::UnknownFormat;
+    }
+    OIIO::Filesystem::IOVecOutput memory;
+    out->set_ioproxy(&memory);
     const TypeDesc type = r->type == SampleType::Half ? TypeDesc::HALF : TypeDesc::FLOAT;
     bool ok = true;
     for (size_t l = 0; l < r->pixels.size() && ok; ++l) {
@@ -199,9 +212,30 @@ WriteResult writeMipmappedFile(const char* path, const MipWriteRequest* r, std::
     }
     ok = out->close() && ok;
     std::string writerError = trimmed(out->geterror());
-    out.reset();  // flushes the last bytes (see writeFile)
+    out.reset();
     if (!ok) {
         *error = writerError.empty() ? oiioError("write failed") : writerError;
+        return WriteResult::WriteFailed;
+    }
+    const std::vector<unsigned char>& bytes = memory.buffer();
+    const int fd = ::open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        *error = std::strerror(errno);
+        return WriteResult::OpenFailed;
+    }
+    size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        done += size_t(n);
+    }
+    const int writeErrno = done < bytes.size() ? (errno ? errno : ENOSPC) : 0;
+    const bool synced = writeErrno == 0 && ::fsync(fd) == 0;
+    const int syncErrno = errno;
+    const bool closed = ::close(fd) == 0;
+    if (writeErrno || !synced || !closed) {
+        *error = std::strerror(writeErrno ? writeErrno : syncErrno);
         return WriteResult::WriteFailed;
     }
     return WriteResult::Ok;
