@@ -92,7 +92,9 @@ env = sphmap.load(src + "/data/courtyard.exr")
 ball = sphmap.convert(env, "latlong", "sphere", size=128, filter="bilinear")
 ref = sphmap.load(tmp + "/ref_sphere.exr")
 assert (ball == ref).all(), "the module's sphere map differs from the installed command's"
-# The I/O module this process opened is the moved install's, found beside its libsphmap.so.
+# The I/O module this process opened is the moved install's, found beside its libsphmap.so
+# (EXR goes through OpenEXR directly; a TIFF through the module).
+sphmap.save(tmp + "/module_check.tif", ball)
 maps = open("/proc/self/maps").read()
 loaded = sorted({l.split()[-1] for l in maps.splitlines() if "libsphmap" in l})
 assert f"{prefix}/{lib}/libsphmap_io.so" in loaded and f"{prefix}/{lib}/libsphmap.so.{sphmap.__version__}" in loaded, loaded
