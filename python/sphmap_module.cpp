@@ -378,29 +378,9 @@ py::object loadPy(const std::string& path, const std::string& colorspace, const 
         ro.maxPixels = maxPixels;
         ro.keepChannels = keepChannels;
         // Six face files *_px.* ... *_nz.* are one cube, as the command line reads them.
-        const auto pos = path.rfind("_px.");
-        if (pos != std::string::npos && std::filesystem::exists(path.substr(0, pos) + "_nx" + path.substr(pos + 3))) {
-            const auto faces = cubeFacePaths(path.substr(0, pos) + path.substr(pos + 3));
-            for (size_t f = 0; f < faces.size(); ++f) {
-                auto r = readImage(faces[f], ro);
-                if (!r) throw Failure(r.message());
-                const Image& face = r->image;
-                if (face.width != face.height) throw Failure("a cube face must be square (" + faces[f] + ")");
-                if (f == 0) {
-                    loaded.info = r->info;
-                    loaded.image = Image(face.width, face.width * 6, face.channels);
-                } else if (face.width != loaded.image.width || face.channels != loaded.image.channels) {
-                    throw Failure("cube faces differ in size or channels (" + faces[f] + " vs " + faces[0] + ")");
-                }
-                std::copy(face.pixels.begin(), face.pixels.end(), loaded.image.pixels.begin() + long(f * face.pixels.size()));
-            }
-            loaded.info.layoutAttribute = Layout::CubeFaces;
-            loaded.info.height = loaded.image.height;
-        } else {
-            auto r = readImage(path, ro);
-            if (!r) throw Failure(r.message());
-            loaded = std::move(r.value());
-        }
+        auto r = readImageOrFaces(path, ro);
+        if (!r) throw Failure(r.message());
+        loaded = std::move(r.value());
         bad = countBadPixels(loaded.image);
         if (bad.total() > 0) {
             if (!policy) throw Failure(badValuesMessage(bad) + "; bad_pixels='zero' or 'fill' would repair them (" + path + ")");

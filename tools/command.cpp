@@ -119,43 +119,14 @@ void addOutputOptions(CLI::App& app, OutputOptions& o) {
             "NAME"));
 }
 
-static LoadedImage loadFaces(const std::vector<std::string>& paths, const InputOptions& options) {
-    LoadedImage all;
-    for (size_t f = 0; f < paths.size(); ++f) {
-        ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels, .threads = globals().threads};
-        auto r = readImage(paths[f], ro);
-        if (!r) throw RuntimeError(r.message());
-        const Image& face = r->image;
-        if (face.width != face.height) throw RuntimeError("a cube face must be square (" + paths[f] + ")");
-        if (f == 0) {
-            all.info = r->info;
-            all.image = Image(face.width, face.width * 6, face.channels);
-        } else if (face.width != all.image.width || face.channels != all.image.channels) {
-            throw RuntimeError("cube faces differ in size or channels (" + paths[f] + " vs " + paths[0] + ")");
-        }
-        std::copy(face.pixels.begin(), face.pixels.end(), all.image.pixels.begin() + long(f * face.pixels.size()));
-    }
-    all.info.layoutAttribute = Layout::CubeFaces;
-    all.info.height = all.image.height;
-    return all;
-}
-
 LoadedImage loadInput(const std::string& path, const InputOptions& options, const std::string& command) {
     checkInputOptions(options);
     const std::optional<BadPixelPolicy> policy = badPixelsOption(options.badPixels);
-    LoadedImage loaded;
     // Six face files named *_px.* ... *_nz.* are read as one cube.
-    const std::string marker = "_px.";
-    const auto pos = path.rfind(marker);
-    if (pos != std::string::npos && std::filesystem::exists(path.substr(0, pos) + "_nx" + path.substr(pos + 3))) {
-        std::string base = path.substr(0, pos) + path.substr(pos + 3);
-        loaded = loadFaces(cubeFacePaths(base), options);
-    } else {
-        ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels, .threads = globals().threads};
-        auto r = readImage(path, ro);
-        if (!r) throw RuntimeError(r.message());
-        loaded = std::move(r.value());
-    }
+    ReadOptions ro{.colorSpace = options.colorSpace, .maxPixels = options.maxPixels, .threads = globals().threads};
+    auto r = readImageOrFaces(path, ro);
+    if (!r) throw RuntimeError(r.message());
+    LoadedImage loaded = std::move(r.value());
     const BadPixelCounts bad = countBadPixels(loaded.image);
     if (bad.total() > 0) {
         std::ostringstream msg;

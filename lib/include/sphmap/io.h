@@ -53,6 +53,9 @@ struct LoadedImage {
 /// Reads an image as float linear RGB or RGBA (gray → RGB, gray+alpha → RGBA, >4 channels: the
 /// first 4). The message names the file on failure.
 Result<LoadedImage> readImage(const std::string& path, const ReadOptions& options = {});
+/// readImage, except that a name *_px.ext with *_nx.ext beside it is the first of six cube-face
+/// files (cubeFacePaths' names and order), read as one cube (layout CubeFaces, the faces stacked).
+Result<LoadedImage> readImageOrFaces(const std::string& path, const ReadOptions& options = {});
 /// Reads only the header.
 Result<FileInfo> readImageInfo(const std::string& path);
 

@@ -241,6 +241,29 @@ std::vector<std::string> cubeFacePaths(const std::string& path) {
     return out;
 }
 
+Result<LoadedImage> readImageOrFaces(const std::string& path, const ReadOptions& options) {
+    const auto pos = path.rfind("_px.");
+    if (pos == std::string::npos || !fs::exists(path.substr(0, pos) + "_nx" + path.substr(pos + 3))) return readImage(path, options);
+    const std::vector<std::string> faces = cubeFacePaths(path.substr(0, pos) + path.substr(pos + 3));
+    LoadedImage all;
+    for (size_t f = 0; f < faces.size(); ++f) {
+        auto r = readImage(faces[f], options);
+        if (!r) return r.status();
+        const Image& face = r->image;
+        if (face.width != face.height) return Status::error("a cube face must be square (" + faces[f] + ")");
+        if (f == 0) {
+            all.info = r->info;
+            all.image = Image(face.width, face.width * 6, face.channels);
+        } else if (face.width != all.image.width || face.channels != all.image.channels) {
+            return Status::error("cube faces differ in size or channels (" + faces[f] + " vs " + faces[0] + ")");
+        }
+        std::copy(face.pixels.begin(), face.pixels.end(), all.image.pixels.begin() + long(f * face.pixels.size()));
+    }
+    all.info.layoutAttribute = Layout::CubeFaces;
+    all.info.height = all.image.height;
+    return all;
+}
+
 /// Flushes a finished file to the disk (before it is renamed over anything).
 Status syncFile(const std::string& file, const std::string& path) {
     const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
