@@ -1,6 +1,13 @@
 # Each tests/test_*.cpp is one GoogleTest program; CTest discovers its tests (no hand-kept list).
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The test programs live in build/tests and find the I/O module through their run path
+# (build/bin). Under the sanitizers dlopen is ASan's interceptor, which searches its own run path,
+# not the program's: there the tests name the module.
+set(SPHMAP_TEST_ENVIRONMENT "")
+if(SPHMAP_SANITIZE)
+  set(SPHMAP_TEST_ENVIRONMENT ENVIRONMENT "SPHMAP_IO_MODULE=${CMAKE_BINARY_DIR}/bin/libsphmap_io.so")
+endif()
 file(GLOB SPHMAP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${SPHMAP_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -14,7 +21,7 @@ foreach(src ${SPHMAP_TESTS})
     SPHMAP_EXTRA_DATA="${SPHMAP_EXTRA_DATA}"
     SPHMAP_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
   add_dependencies(${name} sphmap_cli)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${SPHMAP_TEST_ENVIRONMENT})
 endforeach()
 target_link_libraries(test_crop_corpus PRIVATE sphmap_crop_corpus)
 target_link_libraries(test_crop_acquisition PRIVATE sphmap_crop_corpus)
