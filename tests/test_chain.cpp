@@ -127,7 +127,9 @@ TEST(Chain, ExrLatLongThroughTextureSystemEnvironment) {
     in.reset();
     ASSERT_EQ(mipLevels(chain), 9);  // 256×128 … 1×1
 
-    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+    // The shared texture system, never destroyed here: OpenImageIO 2.4's TextureSystem::destroy
+    // deletes it through the wrong type (AddressSanitizer: new-delete-type-mismatch).
+    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
     const OIIO::ustring name(chain);
     OIIO::ustring format;
     ASSERT_TRUE(ts->get_texture_info(name, 0, OIIO::ustring("textureformat"), OIIO::TypeString, &format));
@@ -200,7 +202,7 @@ TEST(Chain, ExrLatLongThroughTextureSystemEnvironment) {
                     chainRoughness(6, 9)[size_t(l)], checked, worst);
         EXPECT_GT(checked, 0);
     }
-    OIIO::TextureSystem::destroy(ts);
+    ts->invalidate_all(true);
 }
 
 TEST(Chain, ExrCubeThroughTextureSystem) {
@@ -221,7 +223,9 @@ TEST(Chain, ExrCubeThroughTextureSystem) {
 
     // OpenImageIO 2.4's environment() filters lat-long maps only (a cube-face file is sampled as
     // if it were one), so the cube's levels are read through the TextureSystem's texel access.
-    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+    // The shared texture system, never destroyed here: OpenImageIO 2.4's TextureSystem::destroy
+    // deletes it through the wrong type (AddressSanitizer: new-delete-type-mismatch).
+    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
     const OIIO::ustring name(chain);
     OIIO::ustring format;
     ASSERT_TRUE(ts->get_texture_info(name, 0, OIIO::ustring("textureformat"), OIIO::TypeString, &format));
@@ -243,7 +247,7 @@ TEST(Chain, ExrCubeThroughTextureSystem) {
         }
         std::printf("cube level %d (%d×%d): worst relative %.2e\n", l, want.width, want.height, worst);
     }
-    OIIO::TextureSystem::destroy(ts);
+    ts->invalidate_all(true);
 }
 
 /// ktx-parse's reading of a file: the summary, and the texels with their directions.
