@@ -823,7 +823,10 @@ TEST(RobustOutputs, SigintLeavesNoTemporaryFiles) {
     EXPECT_EQ(caught, 1) << "never caught the command while its temporary file existed";
     // SIGINT during the computation (before any file is made): nothing written.
     fs::remove(dir + "/out.exr");
-    const int status = interrupt({"blur", in, "-o", dir + "/b.exr", "--sigma", "2", "-q"}, nullptr,
+    // The exact method to a 2048×1024 output takes about 1.4 s on a quiet 2-core machine, well past
+    // the 300 ms (the default method now ends in about 0.27 s, before the signal).
+    const int status = interrupt({"blur", in, "-o", dir + "/b.exr", "--sigma", "2", "--method", "exact", "--size",
+                                  "2048x1024", "-q"}, nullptr,
                                  std::chrono::milliseconds(300), &saw);
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << "status " << status;
     EXPECT_FALSE(hasTemporary(dir));
