@@ -42,7 +42,22 @@ chmod 644 "$SUPP"
 export LSAN_OPTIONS=suppressions=$SUPP:print_suppressions=0
 
 status=0
-ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 1800 "$@" || status=$?
+JUNIT=$BUILD/Testing/asan-junit.xml
+ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 1800 --output-junit "$JUNIT" "$@" \
+  || status=$?
+
+# LeakSanitizer's stop-the-world tracer sometimes crashes at process exit ("Tracer caught signal
+# 11 … LeakSanitizer has encountered a fatal error"), a known intermittent fault of the tool
+# (google/sanitizers#1353), not a report about this program. A failed test whose output has that
+# signature, and nothing else wrong, is run once more; any other failure stands as it is.
+if [[ $status != 0 && -f $JUNIT ]]; then
+  retry=$(python3 "$ROOT/scripts/lsan_tracer_retry.py" "$JUNIT") || retry=""
+  if [[ -n $retry ]]; then
+    echo "scripts/asan.sh: LeakSanitizer's tracer crashed in: $retry; running those once more"
+    status=0
+    ctest --test-dir "$BUILD" --output-on-failure --timeout 1800 -R "^($retry)\$" || status=$?
+  fi
+fi
 end=$(date +%s)
 echo "scripts/asan.sh: tests took $((end - built)) s, total $((end - start)) s, ctest status $status"
 exit $status
