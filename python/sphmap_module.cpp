@@ -310,8 +310,8 @@ Image imageOf(const ArrayView& v, bool allowBad = false) {
 
 /// The image as an H×W×C float32 array that owns its buffer (GIL held).
 py::array arrayOf(Image&& img) {
-    auto* owned = new std::vector<float>(std::move(img.pixels));
-    py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+    auto* owned = new PixelBuffer(std::move(img.pixels));
+    py::capsule owner(owned, [](void* p) { delete static_cast<PixelBuffer*>(p); });
     const py::ssize_t h = img.height, w = img.width, c = img.channels, f = sizeof(float);
     return py::array_t<float>({h, w, c}, {w * c * f, c * f, f}, owned->data(), owner);
 }

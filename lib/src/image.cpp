@@ -4,8 +4,35 @@
 #include <cstdint>
 #include <cstring>
 #include <algorithm>
+#include <cstdlib>
+#include <new>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace sphmap {
+
+namespace {
+constexpr size_t kLargeBlock = size_t(4) << 20;  // 2 huge pages: below that, the heap's own pages
+constexpr size_t kHugePage = size_t(2) << 20;    // x86-64's and aarch64's (4 KiB base) THP size
+}  // namespace
+
+void* allocatePixelMemory(size_t bytes) {
+    if (bytes < kLargeBlock) return ::operator new(bytes);
+    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: a refusal leaves ordinary pages
+#endif
+    return p;
+}
+
+void freePixelMemory(void* p, size_t bytes) noexcept {
+    if (!p) return;
+    if (bytes < kLargeBlock) ::operator delete(p);
+    else std::free(p);
+}
 
 // Classification without std::isnan, so that it survives -ffast-math elsewhere.
 static inline bool bitsNotFinite(float v) {

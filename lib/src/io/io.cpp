@@ -179,7 +179,7 @@ Result<LoadedImage> readImage(const std::string& path, const ReadOptions& option
                              " (raise it with --max-pixels) (" + path + ")");
     const int fileNc = spec.channels;
     const int readNc = std::min(fileNc, 4);
-    std::vector<float> raw;
+    PixelBuffer raw;
     try {
         raw.resize(size_t(pixels) * size_t(readNc));
     } catch (const std::bad_alloc&) {
@@ -306,7 +306,7 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
 
     // Prepare the pixels for the format: a copy only when they change.
     WriteStats local;
-    std::vector<float> data;
+    PixelBuffer data;
     const float* pixels = image.pixels.data();
     const int nc = image.channels;
     const int colourNc = nc >= 3 ? 3 : 1;
@@ -338,7 +338,7 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     if ((ext == ".jpg" || ext == ".jpeg") && nc == 4) writeNc = 3;
     if (ext == ".hdr" && nc != 3) writeNc = 3;
     if (writeNc != nc) {
-        std::vector<float> packed(image.pixelCount() * size_t(writeNc));
+        PixelBuffer packed(image.pixelCount() * size_t(writeNc));
         for (size_t i = 0; i < image.pixelCount(); ++i)
             for (int c = 0; c < writeNc; ++c) packed[i * writeNc + c] = pixels[i * nc + std::min(c, nc - 1)];
         data = std::move(packed);

@@ -54,7 +54,7 @@ Status writeMipChainExr(const std::string& path, const std::vector<Image>& level
 
     // Half: clamp to its range (never Inf), as writeImage does.
     WriteStats local;
-    std::vector<std::vector<float>> clamped;
+    std::vector<PixelBuffer> clamped;
     iomod::MipWriteRequest request;
     request.channels = nc;
     request.type = options.half ? iomod::SampleType::Half : iomod::SampleType::Float;
