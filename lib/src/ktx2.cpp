@@ -5,7 +5,6 @@
 #include "sphmap/ktx2.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -138,15 +137,8 @@ Status writeKtx2Cube(const std::string& path, const std::vector<Image>& levels, 
         return Status::error("a KTX2 cube of " + std::to_string(n0) + " texels holds at most " + std::to_string(maxLevels) +
                              " levels, got " + std::to_string(levels.size()) + " (" + path + ")");
 
-    std::error_code ec;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir, ec)) return Status::error("the output folder does not exist (" + dir.string() + ")");
-    const bool existing = fs::exists(target, ec);
-    if (existing && fs::is_directory(target, ec)) return Status::error("the output is a directory (" + path + ")");
-    if (existing && !fs::is_regular_file(target, ec))
-        return Status::error("a KTX2 file is written to a regular file, not a device or pipe (" + path + ")");
-    if (existing && !options.overwrite) return Status::error("the output exists; not replacing it (" + path + ")");
+    auto target = checkOutputTarget(path, options.overwrite, "a KTX2 file");
+    if (!target) return target.status();
 
     const int bytesPerChannel = options.half ? 2 : 4;
     const uint32_t texelBytes = uint32_t(4 * bytesPerChannel);
@@ -220,22 +212,14 @@ Status writeKtx2Cube(const std::string& path, const std::vector<Image>& levels, 
         b.put64(entry + 16, length);  // uncompressedByteLength: the same without supercompression
     }
 
-    static std::atomic<unsigned> counter{0};
-    std::string tempName = ".";
-    tempName += target.filename().string();
-    tempName += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".ktx2";
-    const std::string writePath = (dir / tempName).string();
-    TempFileGuard guard;
-    guard.set(writePath);
+    OutputFile out(std::move(*target), ".ktx2");
+    const std::string& writePath = out.path();
     if (Status s = writeAll(writePath, b.data); !s) return Status::error(s.message() + " (" + path + ")");
+    std::error_code ec;
     if (fs::file_size(writePath, ec) != b.data.size() || ec)
         return Status::error("writing failed: the file came out short (" + path + ")");
-    fs::rename(writePath, target, ec);
-    if (ec) return Status::error("cannot replace the output: " + ec.message() + " (" + path + ")");
-    guard.release();
-    if (stats) *stats = local;
-    if (local.clampedHalf)
-        options.reporter.warning(std::to_string(local.clampedHalf) + " values beyond half's range clamped to ±65504 (" + path + ")");
+    if (Status s = out.commit(); !s) return s;
+    reportWrite(local, stats, options.reporter, ".ktx2", path);
     return {};
 }
 

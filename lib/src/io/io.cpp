@@ -6,16 +6,10 @@
 #include "sphmap/io.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <cerrno>
 #include <vector>
 #include <filesystem>
-#include <random>
 #include <system_error>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include "sphmap/color.h"
@@ -28,12 +22,6 @@ namespace fs = std::filesystem;
 namespace sphmap {
 
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    return ext;
-}
 
 std::optional<Layout> layoutFromHeader(const iomod::Header& h) {
     if (!h.sphmapLayout.empty())
@@ -92,28 +80,6 @@ Status checkReadable(const std::string& path) {
     if (fs::is_directory(st)) return Status::error("is a directory, not an image (" + path + ")");
     if (access(path.c_str(), R_OK) != 0) return Status::error("cannot read file: permission denied (" + path + ")");
     if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0) return Status::error("empty file (" + path + ")");
-    return {};
-}
-
-/// Copies a finished file to a device (/dev/stdout, /dev/full, a pipe), checking every write.
-Status copyToDevice(const std::string& from, const std::string& device) {
-    FILE* in = std::fopen(from.c_str(), "rb");
-    if (!in) return Status::error("cannot reopen the temporary file (" + from + ")");
-    FILE* out = std::fopen(device.c_str(), "wb");
-    if (!out) {
-        std::fclose(in);
-        return Status::error(std::string("cannot write: ") + std::strerror(errno) + " (" + device + ")");
-    }
-    std::vector<char> buf(1 << 16);
-    bool ok = true;
-    int err = 0;
-    size_t n;
-    while (ok && (n = std::fread(buf.data(), 1, buf.size(), in)) > 0)
-        if (std::fwrite(buf.data(), 1, n, out) != n) ok = false, err = errno;
-    if (std::fflush(out) != 0 && ok) ok = false, err = errno;
-    if (std::fclose(out) != 0 && ok) ok = false, err = errno;
-    std::fclose(in);
-    if (!ok) return Status::error(std::string("writing failed: ") + std::strerror(err) + " (" + device + ")");
     return {};
 }
 
@@ -264,17 +230,6 @@ Result<LoadedImage> readImageOrFaces(const std::string& path, const ReadOptions&
     return all;
 }
 
-/// Flushes a finished file to the disk (before it is renamed over anything).
-Status syncFile(const std::string& file, const std::string& path) {
-    const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return Status::error(std::string("cannot reopen the written file: ") + std::strerror(errno) + " (" + path + ")");
-    const bool ok = ::fsync(fd) == 0 || errno == EINVAL || errno == EROFS;
-    const int err = errno;
-    ::close(fd);
-    if (!ok) return Status::error(std::string("writing failed: sync: ") + std::strerror(err) + " (" + path + ")");
-    return {};
-}
-
 Status writeImage(const std::string& path, const Image& image, const WriteOptions& options, WriteStats* stats) {
     if (image.empty() || image.channels < 1 || image.channels > 4) return Status::error("nothing to write (" + path + ")");
     if (path.empty()) return Status::error("empty output path");
@@ -294,15 +249,8 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
         if (!mod->canWrite(path.c_str()))
             return Status::error("unknown output format '" + ext + "' (use .exr, .hdr, .png, .jpg or .tif) (" + path + ")");
     }
-    std::error_code ec;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir, ec)) return Status::error("the output folder does not exist (" + dir.string() + ")");
-    const bool existing = fs::exists(target, ec);
-    if (existing && fs::is_directory(target, ec)) return Status::error("the output is a directory (" + path + ")");
-    if (existing && !options.overwrite) return Status::error("the output exists; not replacing it (" + path + ")");
-    // A device or pipe (/dev/null, /dev/full) is written directly: renaming over it would replace it.
-    const bool direct = existing && !fs::is_regular_file(target, ec);
+    auto target = checkOutputTarget(path, options.overwrite);
+    if (!target) return target.status();
 
     // Prepare the pixels for the format: a copy only when they change.
     WriteStats local;
@@ -366,12 +314,8 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
 
     // Always through a temporary file: beside the target (renamed over it), or for a device in
     // the temporary folder (copied to the device with checked writes, then removed).
-    static std::atomic<unsigned> counter{0};
-    const fs::path tempDir = direct ? fs::temp_directory_path(ec) : dir;
-    const std::string writePath = (tempDir / ("." + target.filename().string() + ".tmp-" + std::to_string(getpid()) +
-                                              "-" + std::to_string(counter++) + ext)).string();
-    TempFileGuard guard;
-    guard.set(writePath);
+    OutputFile out(std::move(*target), ext);
+    const std::string& writePath = out.path();
     std::string error;
     if (exr) {
         // Every write checked and the file synced by the writer; then its structure read back
@@ -389,6 +333,7 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
             return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
         }
         // A file OIIO claims to have written but that is empty means the write did not happen.
+        std::error_code ec;
         if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
         if (Status s = syncFile(writePath, path); !s) return s;
         // Some writers (PNG) do not check the final flush: read the file back, whole, before it
@@ -396,19 +341,8 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
         if (!mod->verifyFile(writePath.c_str(), image.width, image.height, &error))
             return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
     }
-    if (direct) {
-        if (Status c = copyToDevice(writePath, path); !c) return c;
-    } else {
-        fs::rename(writePath, target, ec);
-        if (ec) return Status::error("cannot replace the output: " + ec.message() + " (" + path + ")");
-        guard.release();
-    }
-    if (stats) *stats = local;
-    if (local.clampedDisplay)
-        options.reporter.warning(std::to_string(local.clampedDisplay) + " values outside [0, 1] clamped for " + ext +
-                                 " output (" + path + ")");
-    if (local.clampedHalf)
-        options.reporter.warning(std::to_string(local.clampedHalf) + " values beyond half's range clamped to ±65504 (" + path + ")");
+    if (Status s = out.commit(); !s) return s;
+    reportWrite(local, stats, options.reporter, ext, path);
     return {};
 }
 

@@ -1,11 +1,9 @@
 // The tiled, mip-mapped OpenEXR of a prefiltered chain (sphmap/mip_chain.h). The same policy as
-// writeImage (io.cpp): checks first, a temporary file beside the target, every level read back,
-// then a rename; OpenImageIO itself is reached through the module's table.
-#include <algorithm>
-#include <atomic>
+// writeImage (io.cpp), through the same helpers (temp_files.h): checks first, a temporary file
+// beside the target, every level read back, then a rename; OpenImageIO itself is reached through
+// the module's table.
 #include <filesystem>
 #include <system_error>
-#include <unistd.h>
 
 #include "io/io_module.h"
 #include "io/temp_files.h"
@@ -18,8 +16,7 @@ namespace sphmap {
 Status writeMipChainExr(const std::string& path, const std::vector<Image>& levels, const MipChainWriteOptions& options,
                         WriteStats* stats) {
     if (path.empty()) return Status::error("empty output path");
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string ext = lowerExtension(path);
     if (ext != ".exr") return Status::error("a mip-mapped chain is written as OpenEXR (.exr) or KTX2 (.ktx2) (" + path + ")");
     if (levels.empty() || levels[0].empty()) return Status::error("nothing to write (" + path + ")");
     const glm::ivec2 base(levels[0].width, levels[0].height);
@@ -38,15 +35,8 @@ Status writeMipChainExr(const std::string& path, const std::vector<Image>& level
                                  std::to_string(want.y) + " (" + path + ")");
     }
 
-    std::error_code ec;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir, ec)) return Status::error("the output folder does not exist (" + dir.string() + ")");
-    const bool existing = fs::exists(target, ec);
-    if (existing && fs::is_directory(target, ec)) return Status::error("the output is a directory (" + path + ")");
-    if (existing && !fs::is_regular_file(target, ec))
-        return Status::error("a mip-mapped file is written to a regular file, not a device or pipe (" + path + ")");
-    if (existing && !options.overwrite) return Status::error("the output exists; not replacing it (" + path + ")");
+    auto target = checkOutputTarget(path, options.overwrite, "a mip-mapped file");
+    if (!target) return target.status();
 
     std::string error;
     const iomod::Table* mod = iomod::ioModule(&error);
@@ -77,28 +67,20 @@ Status writeMipChainExr(const std::string& path, const std::vector<Image>& level
     request.textureFormat = options.layout == Layout::CubeStrip ? "CubeFace Environment" : "LatLong Environment";
     request.attributes = options.attributes;
 
-    static std::atomic<unsigned> counter{0};
-    std::string tempName = ".";
-    tempName += target.filename().string();
-    tempName += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ext;
-    const std::string writePath = (dir / tempName).string();
-    TempFileGuard guard;
-    guard.set(writePath);
+    OutputFile out(std::move(*target), ext);
+    const std::string& writePath = out.path();
     switch (mod->writeMipmappedFile(writePath.c_str(), &request, &error)) {
     case iomod::WriteResult::Ok: break;
     case iomod::WriteResult::UnknownFormat: return Status::error("cannot write a mip-mapped file: " + error + " (" + path + ")");
     case iomod::WriteResult::OpenFailed: return Status::error("cannot write: " + error + " (" + path + ")");
     case iomod::WriteResult::WriteFailed: return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
     }
+    std::error_code ec;
     if (fs::file_size(writePath, ec) == 0 || ec) return Status::error("writing failed: the file came out empty (" + path + ")");
     if (!mod->verifyMipmappedFile(writePath.c_str(), &request, &error))
         return Status::error("writing failed (disk full?): " + error + " (" + path + ")");
-    fs::rename(writePath, target, ec);
-    if (ec) return Status::error("cannot replace the output: " + ec.message() + " (" + path + ")");
-    guard.release();
-    if (stats) *stats = local;
-    if (local.clampedHalf)
-        options.reporter.warning(std::to_string(local.clampedHalf) + " values beyond half's range clamped to ±65504 (" + path + ")");
+    if (Status s = out.commit(); !s) return s;
+    reportWrite(local, stats, options.reporter, ext, path);
     return {};
 }
 
