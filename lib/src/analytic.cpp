@@ -6,11 +6,11 @@
 #include <random>
 
 #include "sphmap/parallel.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 // Uniform double in [0, 1) from raw mt19937 output (std distributions differ between libraries).
 double uniform(std::mt19937& rng) { return (double(rng() >> 5) * 67108864.0 + double(rng() >> 6)) / 9007199254740992.0; }

@@ -16,11 +16,11 @@
 
 #include "sphmap/parallel.h"
 #include "sphmap/resample.h"
+#include "sampling.h"
 
 namespace sphmap {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMinWorkHeight = 32;    // 5.6° texels: the clamped cosine's kink stays resolved
 constexpr int kMaxWorkHeight = 4096;  // 8192×4096 working map, 400 MB as RGBA float
 
@@ -185,64 +185,19 @@ Image convolveLatLong(const Image& src, const Kernel& kernel, double thetaMax, i
     return out;
 }
 
-/// Catmull–Rom sample of a 2H × H latlong at a direction, reading across the seam (u wraps)
-/// and over the poles (row −1 is row 0 half a turn away). Clamped at 0 (the data are ≥ 0).
-/// Returns true when it clamped.
-// Catmull–Rom (Keys, a = −0.5) weights for offsets −1, 0, 1, 2 at fraction t.
-void cubicWeights(double t, double* w) {
-    const double t2 = t * t, t3 = t2 * t;
-    w[0] = -0.5 * t3 + t2 - 0.5 * t;
-    w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
-    w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
-    w[3] = 0.5 * t3 - 0.5 * t2;
-}
-
-bool sampleLatLongBicubic(const Image& map, const Vec3& d, float* out) {
-    const int W = map.width, H = map.height, C = map.channels;
-    // OpenEXR's latlong: u = 0.5 − atan2(x, z)/(2π), v = 0.5 − atan2(y, hypot(x, z))/π.
-    const double u = 0.5 - std::atan2(d.x, d.z) / (2.0 * kPi);
-    const double v = 0.5 - std::atan2(d.y, std::hypot(d.x, d.z)) / kPi;
-    const double fx = u * W - 0.5, fy = v * H - 0.5;
-    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-    double wx[4], wy[4];
-    cubicWeights(fx - x0, wx);
-    cubicWeights(fy - y0, wy);
-    double acc[4] = {0, 0, 0, 0};
-    for (int j = 0; j < 4; ++j) {
-        int row = y0 - 1 + j, shift = 0;
-        if (row < 0) {
-            row = -row - 1;
-            shift = W / 2;
-        } else if (row >= H) {
-            row = 2 * H - row - 1;
-            shift = W / 2;
-        }
-        const float* base = map.at(0, row);
-        for (int i = 0; i < 4; ++i) {
-            int col = (x0 - 1 + i + shift) % W;
-            if (col < 0) col += W;
-            const float* p = base + size_t(col) * C;
-            const double w = wx[i] * wy[j];
-            for (int c = 0; c < C; ++c) acc[c] += w * p[c];
-        }
-    }
-    bool clamped = false;
-    for (int c = 0; c < C; ++c) {
-        if (acc[c] < 0) {
-            acc[c] = 0;
-            clamped = true;
-        }
-        out[c] = float(acc[c]);
-    }
-    return clamped;
-}
-
 /// Resamples the blurred working map to the destination, averaging bicubic samples over each
 /// destination texel's footprint (so that a texel holds the mean over its area, as the
 /// closed-form reference does, even where a sphere map's rim texels are long and thin).
 Image resampleToDestination(const Image& work, const Projection& dstProj, int threads, size_t* negativeClamped) {
     const int W = dstProj.width(), H = dstProj.height(), C = work.channels;
     Image dst(W, H, C, 0.0f);
+    const auto workProjection = makeProjection(Layout::LatLong, work.width, work.height);
+    const Projection& workProj = **workProjection;  // a working map's size is a valid latlong's
+    // The working map's bicubic read at a direction (across the seam and over the poles).
+    const auto sampleWork = [&](const Vec3& d, float* out) {
+        const auto p = workProj.dirToPixel(d);
+        return p ? sampleBicubic(work, workProj, *p, out) : false;
+    };
     const double workTexel = kPi / work.height;
     std::atomic<size_t> clampedTotal{0};
     if (dstProj.layout() == Layout::LatLong && H >= work.height) {
@@ -325,14 +280,14 @@ Image resampleToDestination(const Image& work, const Projection& dstProj, int th
                         if (!d) continue;
                         const double w = (nx * ny == 1) ? 1.0 : dstProj.solidAngleDensity(q);
                         if (w <= 0) continue;
-                        clamped += sampleLatLongBicubic(work, *d, v);
+                        clamped += sampleWork(*d, v);
                         for (int ch = 0; ch < C; ++ch) acc[ch] += w * v[ch];
                         wSum += w;
                     }
                 if (wSum <= 0) {
                     // A sliver of a rim texel that no sub-sample hit: its covered part touches the
                     // rim, where the map continues to the centre's extended direction.
-                    clamped += sampleLatLongBicubic(work, dstProj.pixelToDirExtended(Vec2(x + 0.5, y + 0.5)), v);
+                    clamped += sampleWork(dstProj.pixelToDirExtended(Vec2(x + 0.5, y + 0.5)), v);
                     for (int ch = 0; ch < C; ++ch) acc[ch] = v[ch];
                     wSum = 1.0;
                 }

@@ -13,12 +13,12 @@
 #include <numbers>
 
 #include "sphmap/parallel.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 // Candidates scoring at least this share of the best one count as fitting nearly as well.
 constexpr double kNearlyAsGood = 0.85;
 // Radial derivatives (tonemapped luminance per pixel) at or below this are no edge.

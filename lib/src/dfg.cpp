@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "sphmap/parallel.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 /// Gauss–Legendre nodes and weights on [0, 1] (n points, Newton on P_n).
 struct GaussLegendre {

@@ -1,6 +1,7 @@
 // The lobes blur convolves with. Each closed form is derived in a comment above its code; the
 // tests check every one against numeric integration of value().
 #include "sphmap/kernel.h"
+#include "sphere_math.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,6 @@
 namespace sphmap {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 std::string formatNumber(double v) {
     char buf[64];

@@ -12,12 +12,12 @@
 #include <numbers>
 
 #include "projection_impl.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // How far past the silhouette (as a fraction of its radius) a position still counts as on the
 // ball: dirToPixel puts directions grazing the blind cone exactly on the silhouette, and its

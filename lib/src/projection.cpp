@@ -7,6 +7,7 @@
 
 #include "fast_kernels.h"
 #include "projection_impl.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
@@ -236,12 +237,7 @@ glm::ivec2 matchingSize(Layout from, int width, int height, Layout to) {
 
 Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid) {
     grid = std::max(1, grid);
-    // Angle between unit vectors from the chord c = |a − b|: 2·asin(c/2) (the chord itself below
-    // 0.1 rad, where they differ by < 0.05 %).
-    const auto angle = [](const Vec3& a, const Vec3& b) {
-        const double c = glm::length(a - b);
-        return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c));
-    };
+    const auto angle = [](const Vec3& a, const Vec3& b) { return chordToAngle(glm::length(a - b)); };
     const auto at = [&](int i, int j) { return proj.pixelToDirExtended(Vec2(x + double(i) / grid, y + double(j) / grid)); };
     double ex = 0, ey = 0;
     for (int j = 0; j <= grid; ++j)

@@ -6,12 +6,12 @@
 
 #include "fast_kernels.h"
 #include "projection_impl.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 class AngularProjection final : public Projection {
 public:

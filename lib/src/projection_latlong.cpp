@@ -7,12 +7,12 @@
 
 #include "fast_kernels.h"
 #include "projection_impl.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 class LatLongProjection final : public Projection {
 public:
@@ -26,7 +26,7 @@ public:
         // texelAngularExtent per row in closed form: the chord between the corners along a
         // parallel is 2·cos(lat)·sin(π/w) (largest on the edge nearer the equator), along a
         // meridian 2·sin(π/(2h)); converted to an angle the way texelAngularExtent does.
-        const auto angle = [](double c) { return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c)); };
+        const auto angle = chordToAngle;
         longerSide_.resize(h);
         for (int y = 0; y < h; ++y) {
             const double top = (0.5 - double(y) / h_) * kPi, bottom = (0.5 - double(y + 1) / h_) * kPi;

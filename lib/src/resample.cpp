@@ -13,6 +13,7 @@
 
 #include "area_quad.h"
 #include "projection_impl.h"
+#include "sampling.h"
 #include "simd4.h"
 #include "sphmap/parallel.h"
 
@@ -33,98 +34,6 @@ constexpr std::array<FilterEntry, 4> kFilters = {{
     {Filter::Bicubic, "bicubic"},
     {Filter::Area, "area"},
 }};
-
-// Texel index → data pointer, reading across the seam when (x, y) leaves the chart.
-inline const float* fetch(const Image& src, const Projection& proj, const Chart& chart, int x, int y) {
-    if (chart.contains(x, y) && proj.texelValid(x, y)) return src.at(x, y);
-    const glm::ivec2 t = proj.resolveTexel(x, y, chart);
-    return src.at(t.x, t.y);
-}
-
-void sampleNearest(const Image& src, const Projection& proj, const Vec2& p, float* out) {
-    const int x = std::clamp(int(std::floor(p.x)), 0, src.width - 1);
-    const int y = std::clamp(int(std::floor(p.y)), 0, src.height - 1);
-    const float* v = fetch(src, proj, proj.chartAt(p), x, y);
-    for (int c = 0; c < src.channels; ++c) out[c] = v[c];
-}
-
-void sampleBilinear(const Image& src, const Projection& proj, const Vec2& p, float* out) {
-    const double fx = p.x - 0.5, fy = p.y - 0.5;
-    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-    const float ax = float(fx - x0), ay = float(fy - y0);
-    const Chart chart = proj.chartAt(p);
-    const int nc = src.channels;
-    const float *v00, *v10, *v01, *v11;
-    if (x0 >= chart.x0 && y0 >= chart.y0 && x0 + 1 < chart.x1 && y0 + 1 < chart.y1 &&
-        (proj.chartsAreFull() || (proj.texelValid(x0, y0) && proj.texelValid(x0 + 1, y0) && proj.texelValid(x0, y0 + 1) &&
-                                  proj.texelValid(x0 + 1, y0 + 1)))) {
-        v00 = src.at(x0, y0);
-        v10 = v00 + nc;
-        v01 = src.at(x0, y0 + 1);
-        v11 = v01 + nc;
-    } else {
-        v00 = fetch(src, proj, chart, x0, y0);
-        v10 = fetch(src, proj, chart, x0 + 1, y0);
-        v01 = fetch(src, proj, chart, x0, y0 + 1);
-        v11 = fetch(src, proj, chart, x0 + 1, y0 + 1);
-    }
-    for (int c = 0; c < nc; ++c) {
-        const float top = v00[c] + ax * (v10[c] - v00[c]);
-        const float bot = v01[c] + ax * (v11[c] - v01[c]);
-        out[c] = top + ay * (bot - top);
-    }
-}
-
-// Catmull–Rom (Keys, a = −0.5) weights for offsets −1, 0, 1, 2 at fraction t.
-inline void cubicWeights(double t, double w[4]) {
-    const double t2 = t * t, t3 = t2 * t;
-    w[0] = -0.5 * t3 + t2 - 0.5 * t;
-    w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
-    w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
-    w[3] = 0.5 * t3 - 0.5 * t2;
-}
-
-// Returns true when the result was clamped at 0 (an undershoot of non-negative data).
-bool sampleBicubic(const Image& src, const Projection& proj, const Vec2& p, float* out) {
-    const double fx = p.x - 0.5, fy = p.y - 0.5;
-    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-    double wx[4], wy[4];
-    cubicWeights(fx - x0, wx);
-    cubicWeights(fy - y0, wy);
-    const Chart chart = proj.chartAt(p);
-    const int nc = src.channels;
-    double acc[kMaxChannels] = {0, 0, 0, 0};
-    double minIn[kMaxChannels] = {1e300, 1e300, 1e300, 1e300};
-    // Inside one chart with the four corner texels valid, all 16 are (every valid region is
-    // convex: a face, the whole image, a disc): read them directly.
-    const bool direct = x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
-                        (proj.chartsAreFull() || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) &&
-                                                  proj.texelValid(x0 - 1, y0 + 2) && proj.texelValid(x0 + 2, y0 + 2)));
-    for (int j = 0; j < 4; ++j) {
-        const float* row = direct ? src.at(x0 - 1, y0 - 1 + j) : nullptr;
-        for (int i = 0; i < 4; ++i) {
-            const float* v = direct ? row + i * nc : fetch(src, proj, chart, x0 - 1 + i, y0 - 1 + j);
-            const double w = wx[i] * wy[j];
-            for (int c = 0; c < nc; ++c) {
-                acc[c] += w * v[c];
-                minIn[c] = std::min(minIn[c], double(v[c]));
-            }
-        }
-    }
-    // Undershoot (the ringing of a sun on a dark sky) never goes below the smallest of the 16
-    // texels: non-negative data stays non-negative, and slightly negative data (sensor noise)
-    // does not turn into large negative values.
-    bool clamped = false;
-    for (int c = 0; c < nc; ++c) {
-        double v = acc[c];
-        if (v < minIn[c] && v < 0) {
-            v = minIn[c];
-            clamped = true;
-        }
-        out[c] = float(std::clamp(v, -3.4e38, 3.4e38));
-    }
-    return clamped;
-}
 
 // ---- The fast path for the point filters: the destination in tiles of kPointTileW × kPointTileH texels (a
 // tile's source footprint stays in cache), per tile row one batch of directions from the
@@ -916,15 +825,11 @@ inline double sq3(double ax, double ay, double az, double bx, double by, double 
     return (ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz);
 }
 // texelAngularExtent's chord → angle, applied to the largest squared chord (it is monotonic).
-inline double angleOfSquaredChord(double c2) {
-    const double c = std::sqrt(c2);
-    return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c));
-}
+inline double angleOfSquaredChord(double c2) { return chordToAngle(std::sqrt(c2)); }
 
 // Angle between unit vectors from their chord, as texelAngularExtent computes it.
 inline double chordAngle(double ax, double ay, double az, double bx, double by, double bz) {
-    const double c = std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz));
-    return c < 0.1 ? c : 2.0 * std::asin(std::min(1.0, 0.5 * c));
+    return chordToAngle(std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz)));
 }
 
 // One destination tile with the area filter; every texel of the tile is written (0 off the map).

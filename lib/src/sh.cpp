@@ -5,11 +5,11 @@
 #include <numbers>
 
 #include "sphmap/parallel.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 double factorial(int n) {
     double r = 1;

@@ -15,11 +15,11 @@
 #include <string>
 
 #include "sphmap/parallel.h"
+#include "sphere_math.h"
 
 namespace sphmap {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
 // The angle between two unit vectors, accurate at small angles (atan2 of |a×b| and a·b).
