@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "projection_impl.h"
 #include "sphmap/parallel.h"
 
 namespace sphmap::area {
@@ -48,9 +49,9 @@ SourceOmega::SourceOmega(const Projection& p, int threads) : p_(p), w_(p.width()
             for (int x = 0; x < n_; ++x) face_[size_t(y) * size_t(n_) + size_t(x)] = p.texelSolidAngle(fx + x, fy + y);
         return;
     }
-    if (l == Layout::Sphere && p.uniformDensity() > 0) {
+    if (l == Layout::Sphere) {
         kind_ = Kind::Disc;
-        uniform_ = p.uniformDensity();
+        uniform_ = uniformDensity(p);
         return;
     }
     kind_ = Kind::Table;

@@ -249,9 +249,23 @@ Vec2 texelAngularExtent(const Projection& proj, int x, int y, int grid) {
     return Vec2(ex * grid, ey * grid);
 }
 
-double Projection::texelLongerSide(int x, int y) const {
-    const Vec2 e = texelAngularExtent(*this, x, y, 1);
-    return std::max(e.x, e.y);
+double uniformDensity(const Projection& proj) {
+    // The sphere map is equal-area: 4π sr over the disc of diameter n px, 16/n² sr/px².
+    return proj.layout() == Layout::Sphere ? 16.0 / (double(proj.width()) * proj.width()) : 0.0;
+}
+
+std::vector<double> latlongLongerSides(const Projection& proj) {
+    // texelAngularExtent per row in closed form: the chord between the corners along a parallel
+    // is 2·cos(lat)·sin(π/w) (largest on the edge nearer the equator), along a meridian
+    // 2·sin(π/(2h)); converted to an angle the way texelAngularExtent does.
+    const double w = proj.width(), h = proj.height();
+    std::vector<double> side(size_t(proj.height()));
+    for (int y = 0; y < proj.height(); ++y) {
+        const double top = (0.5 - double(y) / h) * kPi, bottom = (0.5 - double(y + 1) / h) * kPi;
+        const double cosMax = std::max(std::abs(std::cos(top)), std::abs(std::cos(bottom)));
+        side[size_t(y)] = std::max(chordToAngle(2.0 * cosMax * std::sin(kPi / w)), chordToAngle(2.0 * std::sin(kPi / (2.0 * h))));
+    }
+    return side;
 }
 
 Vec3 safeNormalizeScaled(const Vec3& v) {

@@ -62,7 +62,6 @@ public:
         cellFace_.fill(-1);
         for (int f = 0; f < 6; ++f) cellFace_[place_[f].row * 4 + place_[f].col] = f;
     }
-    bool chartsAreFull() const override { return true; }
     Layout layout() const override { return layout_; }
 
     std::optional<Vec2> dirToPixel(const Vec3& dir) const override {

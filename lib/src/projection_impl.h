@@ -1,6 +1,7 @@
 #pragma once
 // Factories for the concrete layouts (one file each) and the helpers they share.
 #include <memory>
+#include <vector>
 
 #include "sphmap/projection.h"
 
@@ -19,6 +20,15 @@ Vec3 pixelToDirExtendedInChart(const Projection& proj, const Vec2& pixel, const 
 /// direction) through the exact dirToPixel.
 void redoExactly(const Projection& proj, int count, const double* dx, const double* dy, const double* dz, double* px,
                  double* py, std::uint8_t* flags);
+
+/// The solid-angle density (sr / px²) of a layout that has the same at every position on the
+/// map (the sphere map, equal-area), else 0: the area filter then skips solidAngleDensity per
+/// sub-sample.
+double uniformDensity(const Projection& proj);
+
+/// The longer of the two angular extents of each row's texels of a latlong (max of
+/// texelAngularExtent(proj, x, y, 1), the same for every texel of a row), in closed form.
+std::vector<double> latlongLongerSides(const Projection& proj);
 
 /// Area of the part of rectangle [x0,x1]×[y0,y1] inside the disc of radius r at the origin.
 double rectDiscArea(double x0, double x1, double y0, double y1, double r);

@@ -23,18 +23,7 @@ public:
             sinLon_[x] = std::sin(lon);
             cosLon_[x] = std::cos(lon);
         }
-        // texelAngularExtent per row in closed form: the chord between the corners along a
-        // parallel is 2·cos(lat)·sin(π/w) (largest on the edge nearer the equator), along a
-        // meridian 2·sin(π/(2h)); converted to an angle the way texelAngularExtent does.
-        const auto angle = chordToAngle;
-        longerSide_.resize(h);
-        for (int y = 0; y < h; ++y) {
-            const double top = (0.5 - double(y) / h_) * kPi, bottom = (0.5 - double(y + 1) / h_) * kPi;
-            const double cosMax = std::max(std::abs(std::cos(top)), std::abs(std::cos(bottom)));
-            longerSide_[y] = std::max(angle(2.0 * cosMax * std::sin(kPi / w_)), angle(2.0 * std::sin(kPi / (2.0 * h_))));
-        }
     }
-    bool chartsAreFull() const override { return true; }
     Layout layout() const override { return Layout::LatLong; }
 
     std::optional<Vec2> dirToPixel(const Vec3& dir) const override {
@@ -97,11 +86,6 @@ public:
         redoExactly(*this, count, dx, dy, dz, px, py, flags);
     }
 
-    double texelLongerSide(int x, int y) const override {
-        if (y < 0 || y >= h_) return Projection::texelLongerSide(x, y);
-        return longerSide_[y];
-    }
-
     double texelSolidAngle(int, int y) const override {
         // ΔΩ = Δφ · (sin lat_top − sin lat_bottom)
         const double top = (0.5 - double(y) / h_) * kPi, bottom = (0.5 - double(y + 1) / h_) * kPi;
@@ -116,7 +100,7 @@ public:
 
 private:
     int w_, h_;
-    std::vector<double> sinLon_, cosLon_, longerSide_;
+    std::vector<double> sinLon_, cosLon_;
 };
 
 } // namespace

@@ -301,6 +301,8 @@ struct AreaContext {
     double wrapW;
     bool oneChart;  // the source is one chart (not a cube): every position's chart is `whole`
     Chart whole;
+    // A latlong source's texel size per row in closed form (latlongLongerSides); null otherwise.
+    const std::vector<double>* rowSides;
     std::optional<Vec2> lookup(const Vec3& d) const {
         // A position outside the source image has no data (a mirror ball partly out of the
         // photo): never read the clamped border instead.
@@ -310,7 +312,7 @@ struct AreaContext {
     }
 };
 
-// The source texel's longer angular side (Projection::texelLongerSide), taken from the texel one
+// The source texel's longer angular side (the larger of texelAngularExtent's two), taken from the texel one
 // step inwards where (x, y) is on its chart's last column or row: there the texel's far corners
 // lie on the next chart (a cube strip's next face), and the extent would be the angle between
 // the faces rather than the texel's size.
@@ -320,9 +322,11 @@ inline glm::ivec2 inwardTexel(const Projection& p, int x, int y) {
     if (y + 1 >= c.y1 && y - 1 >= c.y0) --y;
     return {x, y};
 }
-inline double sourceTexelSize(const Projection& p, int x, int y) {
-    const glm::ivec2 t = inwardTexel(p, x, y);
-    return p.texelLongerSide(t.x, t.y);
+inline double sourceTexelSize(const AreaContext& a, int x, int y) {
+    const glm::ivec2 t = inwardTexel(a.srcProj, x, y);
+    if (a.rowSides && t.y >= 0 && t.y < int(a.rowSides->size())) return (*a.rowSides)[size_t(t.y)];
+    const Vec2 e = texelAngularExtent(a.srcProj, t.x, t.y, 1);
+    return std::max(e.x, e.y);
 }
 
 // Sub-samples per destination axis from the destination texel's angular extent e and the source
@@ -394,7 +398,7 @@ void areaCounts(const AreaContext& a, int x, int y, int& nx, int& ny) {
         // The source's resolution there: its texel's longer angular side (a latlong near a pole
         // is finer in longitude than it holds information for).
         const int sx = std::clamp(int(p->x), 0, a.src.width - 1), sy = std::clamp(int(p->y), 0, a.src.height - 1);
-        const double srcTexel = sourceTexelSize(a.srcProj, sx, sy);
+        const double srcTexel = sourceTexelSize(a, sx, sy);
         Vec2 e = texelAngularExtent(dstProj, x, y, 1);
         // Stretched (sides differ by more than 2:1) or cut by the map's edge: look inside the
         // texel too.
@@ -842,7 +846,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     const Mat3* R = a.identity ? nullptr : &a.R;
     const int count = tx1 - tx0, nc = src.channels;
     const int outNc = dst.channels;
-    const double uniform = dstProj.uniformDensity();
+    const double uniform = uniformDensity(dstProj);
     const bool full = srcProj.chartsAreFull();
     const auto zero = [outNc](float* out) {
         for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
@@ -1053,7 +1057,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                                            chordAngle(b.cx[top][i + 1], b.cy[top][i + 1], b.cz[top][i + 1],
                                                       b.cx[bot][i + 1], b.cy[bot][i + 1], b.cz[bot][i + 1]));
                 const int sx = std::clamp(int(b.px[i]), 0, src.width - 1), sy = std::clamp(int(b.py[i]), 0, src.height - 1);
-                const double srcTexel = sourceTexelSize(srcProj, sx, sy);
+                const double srcTexel = sourceTexelSize(a, sx, sy);
                 // The footprint's extent in source pixels (0 where its corners are not all on the
                 // source, −1 where they are in different charts).
                 b.pex[i] = b.pey[i] = 0;
@@ -1312,9 +1316,10 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     if (filter == Filter::Area) omega.emplace(srcProj, options.threads);
     const Layout sl = srcProj.layout();
     const bool oneChart = !area::isCubeLayout(sl);
+    const std::vector<double> rowSides = sl == Layout::LatLong ? latlongLongerSides(srcProj) : std::vector<double>();
     const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega ? &*omega : nullptr,
                            sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart,
-                           srcProj.chartAt(Vec2(0.5, 0.5))};
+                           srcProj.chartAt(Vec2(0.5, 0.5)), rowSides.empty() ? nullptr : &rowSides};
     const auto lookup = [&](const Vec3& d) { return area.lookup(d); };
     if (fastArea) {
         forEachTile(kTile, kTile, [] {

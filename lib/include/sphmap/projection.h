@@ -60,10 +60,6 @@ public:
     virtual double texelSolidAngle(int x, int y) const = 0;
     /// Solid angle per unit pixel area at an image position (sr / px²); 0 outside the map.
     virtual double solidAngleDensity(const Vec2& pixel) const = 0;
-    /// The solid-angle density (sr / px²) where it is the same at every position on the map (an
-    /// equal-area layout: the sphere map), else 0. Lets the area filter skip solidAngleDensity
-    /// per sub-sample.
-    virtual double uniformDensity() const { return 0.0; }
     /// solidAngleDensity at the positions (x0 + i·step, y), i < count, in one call (the area
     /// filter's sub-sample weights on layouts that are not equal-area).
     virtual void rowDensities(double x0, double step, double y, int count, double* out) const;
@@ -73,7 +69,10 @@ public:
     virtual Chart chartAt(const Vec2& pixel) const;
     /// Is every texel inside a chart valid (latlong, cube faces)? Lets interpolation skip the
     /// per-texel texelValid checks; false for the disc layouts.
-    virtual bool chartsAreFull() const { return false; }
+    bool chartsAreFull() const {
+        const Layout l = layout();
+        return l != Layout::Sphere && l != Layout::Angular;
+    }
     /// Total solid angle the map covers (4π for all full-sphere layouts).
     virtual double coverage() const { return 4.0 * 3.14159265358979323846; }
 
@@ -95,11 +94,6 @@ public:
     /// 1e-3 px up to about 15700 px wide). The default is dirsToPixels.
     virtual void dirsToPixelsWithin(double tolerancePx, int count, const double* dx, const double* dy, const double* dz,
                                     double* px, double* py, std::uint8_t* flags) const;
-
-    /// The longer of texel (x, y)'s two angular extents: max of texelAngularExtent(*this, x, y, 1)
-    /// (the default computes exactly that; a layout may give it in closed form). The area
-    /// filter's measure of the source's resolution.
-    virtual double texelLongerSide(int x, int y) const;
 
     /// The texel holding the data for integer texel (x, y) as seen from `chart`: (x, y) itself
     /// when it lies in the chart and is valid, otherwise the texel across the seam.
