@@ -50,7 +50,8 @@ if command -v aarch64-linux-gnu-g++ >/dev/null; then
   for f in lib/src/*.cpp lib/src/*/*.cpp; do
     [[ $f == lib/src/io/oiio_module.cpp ]] && continue  # OpenImageIO's headers only, no SIMD
     aarch64-linux-gnu-g++ -std=c++20 -fsyntax-only -DGLM_FORCE_XYZW_ONLY -Ilib/include -Ilib/src \
-      -idirafter /usr/include -idirafter /usr/include/opencv4 "$f" || { echo "  $f: FAIL"; fail=1; }
+      -idirafter /usr/include -idirafter /usr/include/opencv4 -idirafter /usr/include/Imath \
+      -idirafter /usr/include/OpenEXR "$f" || { echo "  $f: FAIL"; fail=1; }
   done
 else
   echo "scripts/no-simd.sh: aarch64-linux-gnu-g++ not installed: the ARM compile was NOT RUN"
