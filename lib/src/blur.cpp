@@ -185,6 +185,19 @@ Image convolveLatLong(const Image& src, const Kernel& kernel, double thetaMax, i
     return out;
 }
 
+/// The corner directions of texel row y's top edge (x = 0..W, continued past the map's edges).
+void cornerRow(const Projection& proj, int y, std::vector<Vec3>& row) {
+    for (int x = 0; x < int(row.size()); ++x) row[size_t(x)] = proj.pixelToDirExtended(Vec2(x, y));
+}
+
+/// Texel x's extents (chords, radians for a texel this small) along the image's x and y axes,
+/// from the corner rows above and below it: the longer of its two sides along each.
+Vec2 chordExtents(const std::vector<Vec3>& top, const std::vector<Vec3>& bottom, int x) {
+    const size_t i = size_t(x);
+    return Vec2(std::max(glm::length(top[i + 1] - top[i]), glm::length(bottom[i + 1] - bottom[i])),
+                std::max(glm::length(bottom[i] - top[i]), glm::length(bottom[i + 1] - top[i + 1])));
+}
+
 /// Resamples the blurred working map to the destination, averaging bicubic samples over each
 /// destination texel's footprint (so that a texel holds the mean over its area, as the
 /// closed-form reference does, even where a sphere map's rim texels are long and thin).
@@ -256,19 +269,17 @@ Image resampleToDestination(const Image& work, const Projection& dstProj, int th
         float v[4];
         // Texel corner directions of the rows above and below (extended past the map's edges).
         std::vector<Vec3> top(size_t(W) + 1), bottom(size_t(W) + 1);
-        for (int x = 0; x <= W; ++x) top[size_t(x)] = dstProj.pixelToDirExtended(Vec2(x, y0));
+        cornerRow(dstProj, y0, top);
         for (int y = y0; y < y1; ++y) {
-            for (int x = 0; x <= W; ++x) bottom[size_t(x)] = dstProj.pixelToDirExtended(Vec2(x, y + 1));
+            cornerRow(dstProj, y + 1, bottom);
             for (int x = 0; x < W; ++x) {
                 // A texel whose centre lies off the map may still overlap it (a sphere map's
                 // rim): it holds the mean over its covered part, as texelSolidAngle counts it.
                 const bool centreValid = dstProj.texelValid(x, y);
                 if (!centreValid && !(dstProj.texelSolidAngle(x, y) > 0)) continue;
                 // Texel extent (radians) along each image axis: one sample per working texel.
-                const double ex = std::max(glm::length(top[size_t(x) + 1] - top[size_t(x)]),
-                                           glm::length(bottom[size_t(x) + 1] - bottom[size_t(x)]));
-                const double ey = std::max(glm::length(bottom[size_t(x)] - top[size_t(x)]),
-                                           glm::length(bottom[size_t(x) + 1] - top[size_t(x) + 1]));
+                const Vec2 e = chordExtents(top, bottom, x);
+                const double ex = e.x, ey = e.y;
                 const int minN = centreValid ? 1 : 4;
                 const int nx = std::clamp(int(std::ceil(ex / workTexel)), minN, 16);
                 const int ny = std::clamp(int(std::ceil(ey / workTexel)), minN, 16);
@@ -541,16 +552,14 @@ Result<Image> reduceTo(const Image& src, const Projection& srcProj, int workHeig
                 auto& out = bands[size_t(b)];
                 const int y0 = b * band, y1 = std::min(SH, y0 + band);
                 std::vector<Vec3> top(size_t(SW) + 1), bottom(size_t(SW) + 1);
-                for (int x = 0; x <= SW; ++x) top[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y0));
+                cornerRow(srcProj, y0, top);
                 for (int y = y0; y < y1; ++y) {
-                    for (int x = 0; x <= SW; ++x) bottom[size_t(x)] = srcProj.pixelToDirExtended(Vec2(x, y + 1));
+                    cornerRow(srcProj, y + 1, bottom);
                     for (int x = 0; x < SW; ++x) {
                         const double omega = srcProj.texelSolidAngle(x, y);
                         if (!(omega > 0)) continue;
-                        const double ex = std::max(glm::length(top[size_t(x) + 1] - top[size_t(x)]),
-                                                   glm::length(bottom[size_t(x) + 1] - bottom[size_t(x)]));
-                        const double ey = std::max(glm::length(bottom[size_t(x)] - top[size_t(x)]),
-                                                   glm::length(bottom[size_t(x) + 1] - top[size_t(x) + 1]));
+                        const Vec2 e = chordExtents(top, bottom, x);
+                        const double ex = e.x, ey = e.y;
                         // Sub-samples no further apart than a working texel: the tent splat
                         // then leaves no gaps.
                         const int nx = std::clamp(int(std::ceil(ex / h)), 1, 32);
