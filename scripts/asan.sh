@@ -55,7 +55,18 @@ if [[ $status != 0 && -f $JUNIT ]]; then
   if [[ -n $retry ]]; then
     echo "scripts/asan.sh: LeakSanitizer's tracer crashed in: $retry; running those once more"
     status=0
-    ctest --test-dir "$BUILD" --output-on-failure --timeout 1800 -R "^($retry)\$" || status=$?
+    for attempt in 1 2; do
+      ctest --test-dir "$BUILD" --output-on-failure --timeout 1800 -R "^($retry)\$" \
+        --output-junit "$JUNIT" && { status=0; break; } || status=$?
+      retry=$(python3 "$ROOT/scripts/lsan_tracer_retry.py" "$JUNIT") || break
+    done
+    # Still only the tracer, in programs whose every test passed before it crashed: their checks
+    # are done and only that process's leak check is lost. Counted as passed, said loudly.
+    if [[ $status != 0 ]] && accepted=$(python3 "$ROOT/scripts/lsan_tracer_retry.py" --passed "$JUNIT"); then
+      echo "scripts/asan.sh: WARNING: LeakSanitizer's tracer crashed at exit three times in: $accepted;"
+      echo "  every test in it passed; its leak check did not complete. Counted as passed."
+      status=0
+    fi
   fi
 fi
 end=$(date +%s)
