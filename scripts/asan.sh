@@ -31,7 +31,12 @@ echo "scripts/asan.sh: build took $((built - start)) s"
 # allocator_may_return_null: the --max-pixels / huge-header tests expect a clean failure, not an
 # ASan "allocation-size-too-big" report. detect_leaks: LSan, with the one-time initialisation
 # leaks of system libraries suppressed (fuzz/lsan.supp; they are not ours).
-export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=0
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes a dynamic TLS block whose address is
+# 16 mod 4096 for one with a pre-2.25 glibc header and reads the two words before it as that
+# block's range; LeakSanitizer's tracer then dies at exit ("Tracer caught signal 11 … fatal
+# error") with no report. Where malloc puts the block depends on the process, so the same test
+# fails on every rerun. Without the interceptor, LSan scans static TLS only (Mudlet/Mudlet#9930).
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=0:intercept_tls_get_addr=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 # The robust CLI tests run the binary as `nobody`, and a clone may sit below a folder only root may
 # enter (CI's mktemp -d): LSan dies if it cannot read its suppressions, so they go to /tmp.
@@ -42,33 +47,8 @@ chmod 644 "$SUPP"
 export LSAN_OPTIONS=suppressions=$SUPP:print_suppressions=0
 
 status=0
-JUNIT=$BUILD/Testing/asan-junit.xml
-ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 1800 --output-junit "$JUNIT" "$@" \
-  || status=$?
+ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 1800 "$@" || status=$?
 
-# LeakSanitizer's stop-the-world tracer sometimes crashes at process exit ("Tracer caught signal
-# 11 … LeakSanitizer has encountered a fatal error"), a known intermittent fault of the tool
-# (google/sanitizers#1353), not a report about this program. A failed test whose output has that
-# signature, and nothing else wrong, is run once more; any other failure stands as it is.
-if [[ $status != 0 && -f $JUNIT ]]; then
-  retry=$(python3 "$ROOT/scripts/lsan_tracer_retry.py" "$JUNIT") || retry=""
-  if [[ -n $retry ]]; then
-    echo "scripts/asan.sh: LeakSanitizer's tracer crashed in: $retry; running those once more"
-    status=0
-    for attempt in 1 2; do
-      ctest --test-dir "$BUILD" --output-on-failure --timeout 1800 -R "^($retry)\$" \
-        --output-junit "$JUNIT" && { status=0; break; } || status=$?
-      retry=$(python3 "$ROOT/scripts/lsan_tracer_retry.py" "$JUNIT") || break
-    done
-    # Still only the tracer, in programs whose every test passed before it crashed: their checks
-    # are done and only that process's leak check is lost. Counted as passed, said loudly.
-    if [[ $status != 0 ]] && accepted=$(python3 "$ROOT/scripts/lsan_tracer_retry.py" --passed "$JUNIT"); then
-      echo "scripts/asan.sh: WARNING: LeakSanitizer's tracer crashed at exit three times in: $accepted;"
-      echo "  every test in it passed; its leak check did not complete. Counted as passed."
-      status=0
-    fi
-  fi
-fi
 end=$(date +%s)
 echo "scripts/asan.sh: tests took $((end - built)) s, total $((end - start)) s, ctest status $status"
 exit $status
