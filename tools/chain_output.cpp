@@ -14,11 +14,6 @@ bool isKtx2Path(const std::string& path) {
     return ext == ".ktx2";
 }
 
-void refuseOverwritingInputs(const std::string& path, const std::vector<std::string>& inputs) {
-    for (const auto& in : inputs)
-        if (path == in || sameFile(path, in)) throw UsageError("the output would overwrite the input " + in + "; choose another -o");
-}
-
 void writeKtx2Output(const std::string& path, const std::vector<Image>& levels, const OutputOptions& options,
                      const std::vector<std::string>& inputs, const std::string& command,
                      const std::vector<std::pair<std::string, std::string>>& keyValues) {

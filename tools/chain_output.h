@@ -18,7 +18,4 @@ void writeKtx2Output(const std::string& path, const std::vector<Image>& levels, 
                      const std::vector<std::string>& inputs, const std::string& command,
                      const std::vector<std::pair<std::string, std::string>>& keyValues = {});
 
-/// Throws UsageError when an output path would overwrite one of the inputs.
-void refuseOverwritingInputs(const std::string& path, const std::vector<std::string>& inputs);
-
 } // namespace sphmap::cli

@@ -163,13 +163,15 @@ Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, c
     return layout;
 }
 
+void refuseOverwritingInputs(const std::string& path, const std::vector<std::string>& inputs) {
+    for (const auto& in : inputs)
+        if (path == in || sameFile(path, in)) throw UsageError("the output would overwrite the input " + in + "; choose another -o");
+}
+
 void writeOutput(const std::string& path, const Image& image, Layout layout, const OutputOptions& options,
                  const std::vector<std::string>& inputs, const std::string& command) {
     std::vector<std::string> targets = layout == Layout::CubeFaces ? cubeFacePaths(path) : std::vector<std::string>{path};
-    for (const auto& t : targets)
-        for (const auto& in : inputs)
-            if (t == in || sameFile(t, in))
-                throw UsageError("the output would overwrite the input " + in + "; choose another -o");
+    for (const auto& t : targets) refuseOverwritingInputs(t, inputs);
     WriteOptions wo;
     wo.half = options.half;
     wo.exposureStops = options.exposure;

@@ -81,6 +81,9 @@ LoadedImage loadInput(const std::string& path, const InputOptions& options, cons
 Layout resolveLayout(const LoadedImage& loaded, const std::string& fromOption, const std::string& command,
                      const std::string& fromName = "--from");
 
+/// Throws UsageError when an output path would overwrite one of the inputs.
+void refuseOverwritingInputs(const std::string& path, const std::vector<std::string>& inputs);
+
 /// Writes an output (refusing to overwrite an input path) and reports clamping on stderr.
 /// Layout CubeFaces writes six files. Throws RuntimeError on failure.
 void writeOutput(const std::string& path, const Image& image, Layout layout, const OutputOptions& options,

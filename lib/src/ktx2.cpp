@@ -195,9 +195,7 @@ Status writeKtx2Cube(const std::string& path, const std::vector<Image>& levels, 
                     for (float v : rgba) {
                         if (!std::isfinite(v)) v = 0.0f;  // never reached: the library's images are finite
                         if (options.half) {
-                            if (v > 65504.0f) { v = 65504.0f; ++local.clampedHalf; }
-                            else if (v < -65504.0f) { v = -65504.0f; ++local.clampedHalf; }
-                            b.u16(imath_float_to_half(v));
+                            b.u16(imath_float_to_half(clampToHalf(v, local.clampedHalf)));
                         } else {
                             uint32_t bits;
                             std::memcpy(&bits, &v, 4);

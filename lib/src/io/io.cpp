@@ -276,10 +276,7 @@ Status writeImage(const std::string& path, const Image& image, const WriteOption
     } else if (exr && options.half) {
         fileType = iomod::SampleType::Half;
         data = image.pixels;
-        for (float& v : data) {
-            if (v > 65504.0f) { v = 65504.0f; ++local.clampedHalf; }
-            else if (v < -65504.0f) { v = -65504.0f; ++local.clampedHalf; }
-        }
+        for (float& v : data) v = clampToHalf(v, local.clampedHalf);
         pixels = data.data();
     }
     int writeNc = nc;

@@ -56,10 +56,7 @@ Status writeMipChainExr(const std::string& path, const std::vector<Image>& level
             continue;
         }
         clamped.push_back(level.pixels);
-        for (float& v : clamped.back()) {
-            if (v > 65504.0f) { v = 65504.0f; ++local.clampedHalf; }
-            else if (v < -65504.0f) { v = -65504.0f; ++local.clampedHalf; }
-        }
+        for (float& v : clamped.back()) v = clampToHalf(v, local.clampedHalf);
     }
     if (options.half)
         for (const auto& c : clamped) request.pixels.push_back(c.data());

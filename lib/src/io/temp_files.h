@@ -70,6 +70,15 @@ private:
 /// target the messages name.
 Status syncFile(const std::string& file, const std::string& path);
 
+/// v clamped to half's finite range (±65504), so that a half file never holds Inf; `count` is
+/// raised for each value moved (WriteStats::clampedHalf).
+inline float clampToHalf(float v, size_t& count) {
+    constexpr float kHalfMax = 65504.0f;
+    if (v > kHalfMax) return ++count, kHalfMax;
+    if (v < -kHalfMax) return ++count, -kHalfMax;
+    return v;
+}
+
 /// After a write: hands the counts to `stats` (when given) and warns of every clamping through
 /// `reporter` (`ext` is the output's, as lowerExtension gives it).
 void reportWrite(const WriteStats& counts, WriteStats* stats, const Reporter& reporter, const std::string& ext,
