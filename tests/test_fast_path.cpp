@@ -1,8 +1,9 @@
 // The resampler's batch path (Projection::rowToDirs / dirsToPixels, vectorised kernels with
-// polynomial atan2/sin/cos, direct bilinear reads) against the exact scalar path, for every
-// layout the batch path serves, with the AVX2 and the portable kernels: positions, directions,
-// interior flags, and whole resamples of a random map with and without rotation, at seams,
-// poles and rims.
+// polynomial atan2/sin/cos, direct bilinear reads) against the exact scalar projection methods,
+// for every layout the batch path serves, with the AVX2 and the portable kernels: positions,
+// directions, interior flags; and whole resamples against brute-force references written here
+// (the point filters texel by texel through pixelToDir, dirToPixel and sampleAt; the area filter
+// as a dense sub-sampled integral), with and without rotation, at seams, poles and rims.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include "../lib/src/fast_kernels.h"
+#include "sphmap/analytic.h"
+#include "sphmap/metrics.h"
 #include "sphmap/resample.h"
 
 using namespace sphmap;
@@ -22,6 +25,77 @@ const std::vector<Layout> kFastLayouts = {Layout::Sphere, Layout::LatLong, Layou
 std::unique_ptr<Projection> makeN(Layout l, int n) {
     const glm::ivec2 s = layoutSizeFor(l, n);
     return std::move(makeProjection(l, s.x, s.y).value());
+}
+
+// resample's alpha rule: added to a 3-channel source when asked.
+int outputChannels(const Image& src, const ResampleOptions& o) {
+    return o.addAlpha && !src.hasAlpha() && src.channels == 3 ? 4 : src.channels;
+}
+
+// A destination position's source position, as the resampler defines it: none off the source
+// image (a mirror ball partly out of the photo has no data there).
+std::optional<Vec2> sourcePosition(const Projection& srcProj, const Image& src, const Mat3& R, const Vec3& d) {
+    const auto p = srcProj.dirToPixel(R * d);
+    if (!p || !(p->x >= 0 && p->y >= 0 && p->x <= src.width && p->y <= src.height)) return std::nullopt;
+    return p;
+}
+
+// The point filters by brute force: each destination texel's centre through the scalar
+// pixelToDir, the rotation, dirToPixel and sampleAt. Off the destination map 0; on it but
+// without source data 0 and counted in stats.emptyTexels.
+Image referencePoint(const Image& src, const Projection& srcProj, const Projection& dstProj, const ResampleOptions& o,
+                     ResampleStats& stats) {
+    const int onc = outputChannels(src, o);
+    Image out(dstProj.width(), dstProj.height(), onc, 0.0f);
+    stats = {};
+    float v[4];
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x) {
+            const auto d = dstProj.pixelToDir(Vec2(x + 0.5, y + 0.5));
+            if (!d) continue;
+            const auto p = sourcePosition(srcProj, src, o.sourceFromDest, *d);
+            if (!p) {
+                ++stats.emptyTexels;
+                continue;
+            }
+            sampleAt(src, srcProj, *p, o.filter, v);
+            for (int c = 0; c < src.channels; ++c) out.at(x, y)[c] = v[c];
+            if (onc > src.channels) out.at(x, y)[3] = 1.0f;
+        }
+    return out;
+}
+
+// The area filter by brute force: each destination texel's mean of the source's bilinear
+// reconstruction from m × m sub-samples weighted by the destination's solid-angle density, over
+// the sub-samples that have source data (alpha: their share of the texel's solid angle). It shares
+// nothing with the filter but the projections and the bilinear read.
+Image referenceArea(const Image& src, const Projection& srcProj, const Projection& dstProj, const ResampleOptions& o,
+                    int m) {
+    const int onc = outputChannels(src, o);
+    Image out(dstProj.width(), dstProj.height(), onc, 0.0f);
+    float v[4];
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x) {
+            double acc[4] = {0, 0, 0, 0}, wSum = 0, wCovered = 0;
+            for (int j = 0; j < m; ++j)
+                for (int i = 0; i < m; ++i) {
+                    const Vec2 q(x + (i + 0.5) / m, y + (j + 0.5) / m);
+                    const auto d = dstProj.pixelToDir(q);
+                    if (!d) continue;
+                    const double w = dstProj.solidAngleDensity(q);
+                    if (!(w > 0)) continue;
+                    wSum += w;
+                    const auto p = sourcePosition(srcProj, src, o.sourceFromDest, *d);
+                    if (!p) continue;
+                    sampleAt(src, srcProj, *p, Filter::Bilinear, v);
+                    for (int c = 0; c < src.channels; ++c) acc[c] += w * v[c];
+                    wCovered += w;
+                }
+            if (!(wCovered > 0)) continue;
+            for (int c = 0; c < src.channels; ++c) out.at(x, y)[c] = float(acc[c] / wCovered);
+            if (onc > src.channels) out.at(x, y)[3] = float(wCovered / wSum);
+        }
+    return out;
 }
 
 // Random unit directions plus the places where the layouts are singular or have seams: the
@@ -248,7 +322,7 @@ TEST(FastPath, DirectionsAgreeWithTheExactPathPortable) { checkDirections(false)
 
 // Whole resamples of a random map (values in [0, 1), every texel independent: the worst case for
 // a position error) through every layout pair, with and without a rotation: bilinear and
-// bicubic agree with the exact path to 1e-5 (position differences of 1e-9 texel move a value
+// bicubic agree with referencePoint to 1e-5 (position differences of 1e-9 texel move a value
 // by 1e-9; the rest is float rounding of the same formula); nearest may pick the other texel
 // only where the position lies within rounding of a texel edge (frequent between sizes of
 // rational ratio: 80 → 72 texels puts every ninth centre on an edge). A latlong source takes
@@ -257,7 +331,7 @@ TEST(FastPath, DirectionsAgreeWithTheExactPathPortable) { checkDirections(false)
 // [0, 1), 3/2 · 1.25 for Catmull–Rom (Σ|w′| ≤ 3 on differences of at most 1, halved as the
 // weights' slopes sum to 0, times Σ|w| ≤ 1.25 of the other axis): 4δ covers both; nearest may
 // differ where the exact position lies within δ of an edge.
-TEST(FastPath, ResampleAgreesWithTheExactPath) {
+TEST(FastPath, ResampleAgreesWithThePointReference) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> u(0, 1);
     for (Layout from : kFastLayouts) {
@@ -274,18 +348,16 @@ TEST(FastPath, ResampleAgreesWithTheExactPath) {
                 if (rotate) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
                 for (Filter f : {Filter::Bilinear, Filter::Nearest, Filter::Bicubic}) {
                     o.filter = f;
-                    o.exact = false;
                     ResampleStats sf, se;
                     auto fast = resample(img, *src, *dst, o, &sf);
-                    o.exact = true;
-                    auto exact = resample(img, *src, *dst, o, &se);
-                    ASSERT_TRUE(fast.ok() && exact.ok());
+                    const Image exact = referencePoint(img, *src, *dst, o, se);
+                    ASSERT_TRUE(fast.ok());
                     double worst = 0;
                     size_t unexplained = 0;
                     for (int y = 0; y < dst->height(); ++y)
                         for (int x = 0; x < dst->width(); ++x)
                             for (int c = 0; c < 3; ++c) {
-                                const double d = std::abs(double(fast->at(x, y)[c]) - exact->at(x, y)[c]);
+                                const double d = std::abs(double(fast->at(x, y)[c]) - exact.at(x, y)[c]);
                                 if (f != Filter::Nearest) {
                                     worst = std::max(worst, d);
                                     continue;
@@ -309,9 +381,9 @@ TEST(FastPath, ResampleAgreesWithTheExactPath) {
 }
 
 // The point path's other channel layouts (the SSE reads of 4 channels, 3 channels with an alpha
-// added, the any-count path of 1 and 2 channels) against the exact path, bilinear and bicubic,
-// with the bound of ResampleAgreesWithTheExactPath (1e-5 + 4δ, δ the source's position bound).
-TEST(FastPath, ResampleChannelLayoutsAgreeWithTheExactPath) {
+// added, the any-count path of 1 and 2 channels) against referencePoint, bilinear and bicubic,
+// with the bound of ResampleAgreesWithThePointReference (1e-5 + 4δ, δ the source's position bound).
+TEST(FastPath, ResampleChannelLayoutsAgreeWithThePointReference) {
     std::mt19937 rng(21);
     std::uniform_real_distribution<float> u(0, 1);
     for (Layout from : {Layout::LatLong, Layout::Sphere, Layout::CrossH}) {
@@ -331,13 +403,12 @@ TEST(FastPath, ResampleChannelLayoutsAgreeWithTheExactPath) {
                     o.sourceFromDest = rotationFromYawPitchRoll(11, 32, -7);
                     ResampleStats sf, se;
                     auto fast = resample(img, *src, *dst, o, &sf);
-                    o.exact = true;
-                    auto exact = resample(img, *src, *dst, o, &se);
-                    ASSERT_TRUE(fast.ok() && exact.ok());
-                    ASSERT_EQ(fast->channels, exact->channels);
+                    const Image exact = referencePoint(img, *src, *dst, o, se);
+                    ASSERT_TRUE(fast.ok());
+                    ASSERT_EQ(fast->channels, exact.channels);
                     double worst = 0;
                     for (size_t k = 0; k < fast->pixels.size(); ++k)
-                        worst = std::max(worst, std::abs(double(fast->pixels[k]) - exact->pixels[k]));
+                        worst = std::max(worst, std::abs(double(fast->pixels[k]) - exact.pixels[k]));
                     const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
                                              std::string(filterName(f)) + " " + std::to_string(channels) + " channel(s)" +
                                              (addAlpha ? " + alpha" : "");
@@ -348,108 +419,58 @@ TEST(FastPath, ResampleChannelLayoutsAgreeWithTheExactPath) {
     }
 }
 
-// The area filter's batch path (footprint counts from shared corner directions and the quarter-
-// texel lattice, sub-samples mapped in runs, a float bicubic for interior 4×4 neighbourhoods, off-
-// map texels skipped) against the exact one, for every layout pair with and without rotation, into
-// a small destination (37: no off-map skip) and one of 73 (the skip applies), with an alpha channel
-// added (coverage) and, for one source, a single channel. Sizes 37 and 73 (primes, source 40):
-// no sub-sample or centre lands within rounding (1e-12 px) of a source texel's edge or centre,
-// where the two paths may legitimately differ (the source texel whose resolution sets the counts,
-// the window of bicubic's undershoot clamp; 36 → 40 puts many there and gave differences up to
-// 0.06 on this random map). Bound: float bicubic sums (≈ 6e-8 relative per tap, values < 1,
-// |weights| summing to ≤ 1.6) and float output: 1e-5 leaves room above the measured worst
-// (printed).
-TEST(FastPath, AreaAgreesWithTheExactPath) {
-    std::mt19937 rng(13);
-    std::uniform_real_distribution<float> u(0, 1);
-    double worstAll = 0, worstTieFraction = 0;
+// The area filter against referenceArea for every layout pair, with and without rotation, with
+// an alpha channel added (coverage), into a destination of 29 (2.2× fewer texels per axis than
+// the source of 64: footprint quads; 12 × 12 reference sub-samples) and of 96 (1.5× more:
+// sub-samples; 8 × 8). The source is smooth (lobes of sharpness ≤ 30, σ ≥ 10°, ≥ 3.5 source
+// texels), so that the filter's box over its quads and bicubic reads in small footprints and the
+// reference's bilinear reconstruction integrate to nearly the same means: they differ by about
+// f''·h²/12 relative where a lobe peaks (1/σ² ≈ 8 % per texel², so ~7e-3). Bounds, solid-angle
+// weighted relative RMSE: the +z hemisphere 1e-2 (measured ≤ 5.6e-3); the whole sphere 1e-2 from
+// a latlong or a cube (measured ≤ 3.6e-3) and 6e-2 from a disc, whose rim texels span many
+// degrees, so that the two reconstructions part there (measured ≤ 4.2e-2). Coverage (alpha) on
+// the destination's valid texels 1e-3 (measured 0). A lost face, a flipped seam or a missing
+// rotation gives errors of order 1.
+TEST(FastPath, AreaAgreesWithABruteForceReference) {
+    const AnalyticEnvironment env = AnalyticEnvironment::random(17, 8, 5, 30);
+    double worstAll = 0, worstAlpha = 0;
     for (Layout from : kFastLayouts) {
-        auto src = makeN(from, 40);
-        for (int channels : {3, 1}) {
-            if (channels == 1 && from != Layout::Sphere) continue;
-            Image img(src->width(), src->height(), channels);
-            for (float& v : img.pixels) v = u(rng);
-            for (Layout to : kFastLayouts)
-                for (int n : {37, 73})
-                    for (bool rotate : {false, true}) {
-                        auto dst = makeN(to, n);
-                        ResampleOptions o;
-                        o.filter = Filter::Area;
-                        o.addAlpha = true;
-                        if (rotate) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
-                        ResampleStats sf, se;
-                        auto fast = resample(img, *src, *dst, o, &sf);
-                        o.exact = true;
-                        auto exact = resample(img, *src, *dst, o, &se);
-                        ASSERT_TRUE(fast.ok() && exact.ok());
-                        ASSERT_EQ(fast->channels, exact->channels);
-                        double worst = 0;
-                        size_t differing = 0;  // texels with any channel off by more than the bound
-                        const int onc = fast->channels;
-                        for (size_t t = 0; t < fast->pixels.size() / onc; ++t) {
-                            double d = 0;
-                            for (int c = 0; c < onc; ++c)
-                                d = std::max(d, std::abs(double(fast->pixels[t * onc + c]) - exact->pixels[t * onc + c]));
-                            worst = std::max(worst, d);
-                            differing += d >= 1e-5;
-                        }
-                        const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
-                                                 std::to_string(n) + (rotate ? " rotated" : "") + " " +
-                                                 std::to_string(channels) + " channel(s)";
-                        EXPECT_EQ(sf.emptyTexels, se.emptyTexels) << what;
-                        // A cube source without rotation: destination sub-samples land exactly on
-                        // the cube's face boundaries (a latlong's sub-samples at ¼ texel meet the
-                        // 45° meridians at every size), where the face chosen follows the last
-                        // bit of the direction (batch sin/cos against libm) and the seam-aware
-                        // bicubic of either face is right but not the same value: at most 1 % of
-                        // the texels may differ there (measured worst printed); elsewhere 1e-5.
-                        const bool cubeTies = !rotate && from != Layout::Sphere && from != Layout::LatLong && from != Layout::Angular;
-                        if (cubeTies) {
-                            EXPECT_LE(differing, fast->pixels.size() / onc / 100) << what;
-                            worstTieFraction = std::max(worstTieFraction, double(differing) / (fast->pixels.size() / onc));
-                        } else {
-                            EXPECT_LT(worst, 1e-5) << what;
-                            worstAll = std::max(worstAll, worst);
-                        }
+        auto src = makeN(from, 64);
+        const Image img = renderAnalytic(env, *src, 2);
+        for (Layout to : kFastLayouts)
+            for (int n : {29, 96})
+                for (bool rotate : {false, true}) {
+                    if (n == 96 && rotate) continue;
+                    auto dst = makeN(to, n);
+                    ResampleOptions o;
+                    o.filter = Filter::Area;
+                    o.addAlpha = true;
+                    if (rotate) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
+                    auto fast = resample(img, *src, *dst, o);
+                    ASSERT_TRUE(fast.ok());
+                    const Image ref = referenceArea(img, *src, *dst, o, n == 29 ? 12 : 8);
+                    ASSERT_EQ(fast->channels, 4);
+                    ASSERT_EQ(ref.channels, 4);
+                    Image a(ref.width, ref.height, 3), b(ref.width, ref.height, 3);
+                    double alpha = 0;
+                    for (size_t t = 0; t < ref.pixelCount(); ++t) {
+                        for (int c = 0; c < 3; ++c) a.pixels[t * 3 + c] = fast->pixels[t * 4 + c], b.pixels[t * 3 + c] = ref.pixels[t * 4 + c];
+                        if (dst->texelValid(int(t % size_t(ref.width)), int(t / size_t(ref.width))))
+                            alpha = std::max(alpha, std::abs(double(fast->pixels[t * 4 + 3]) - ref.pixels[t * 4 + 3]));
                     }
-        }
+                    const CompareResult e = compareSameLayout(a, b, *dst);
+                    const std::string what = std::string(layoutName(from)) + " → " + std::string(layoutName(to)) + " " +
+                                             std::to_string(n) + (rotate ? " rotated" : "");
+                    std::printf("%s: rel RMSE %.3g (front %.3g), alpha %.3g\n", what.c_str(), e.all.relRmse, e.front.relRmse, alpha);
+                    const bool disc = from == Layout::Sphere || from == Layout::Angular;
+                    EXPECT_LT(e.front.relRmse, 1e-2) << what;
+                    EXPECT_LT(e.all.relRmse, disc ? 6e-2 : 1e-2) << what;
+                    EXPECT_LT(alpha, 1e-3) << what;
+                    worstAll = std::max(worstAll, e.all.relRmse);
+                    worstAlpha = std::max(worstAlpha, alpha);
+                }
     }
-    std::printf("area fast vs exact: worst |difference| %.3g; cube sources unrotated: at most %.2f %% of texels differ\n",
-                worstAll, 100 * worstTieFraction);
-}
-
-// The same at a size where the latlong's float kernel would matter (≤ 1.3e-4 px at 1024 wide):
-// a random latlong 1024×512 into a sphere map 512² rotated and a cube of 256² faces. With the
-// float kernel for the footprints' corners and centres (the build before) this failed: 12 and 74
-// values off by more than 1e-5, the worst by 0.022 and 0.050, texels that chose another method
-// (quad or sub-samples, or other counts) than on the exact path. Bound: as above (float sums,
-// float output), 1e-5.
-TEST(FastPath, AreaAgreesWithTheExactPathAtFullSize) {
-    std::mt19937 rng(29);
-    std::uniform_real_distribution<float> u(0, 1);
-    auto src = makeProjection(Layout::LatLong, 1024, 512).value();
-    Image img(1024, 512, 3);
-    for (float& v : img.pixels) v = u(rng);
-    for (bool cube : {false, true}) {
-        auto dst = (cube ? makeProjection(Layout::CubeStrip, 256, 6 * 256) : makeProjection(Layout::Sphere, 512, 512)).value();
-        ResampleOptions o;
-        o.filter = Filter::Area;
-        if (!cube) o.sourceFromDest = rotationFromYawPitchRoll(37, -21, 12);
-        auto fast = resample(img, *src, *dst, o);
-        o.exact = true;
-        auto exact = resample(img, *src, *dst, o);
-        ASSERT_TRUE(fast.ok() && exact.ok());
-        double worst = 0;
-        size_t over = 0;
-        for (size_t k = 0; k < fast->pixels.size(); ++k) {
-            const double d = std::abs(double(fast->pixels[k]) - exact->pixels[k]);
-            worst = std::max(worst, d);
-            over += d > 1e-5;
-        }
-        std::printf("area fast vs exact, latlong 1024 → %s: worst %.3g, %zu values over 1e-5\n", cube ? "cube 256" : "sphere 512 rotated",
-                    worst, over);
-        EXPECT_EQ(over, 0u) << (cube ? "cube" : "sphere");
-    }
+    std::printf("area vs brute force: worst rel RMSE %.3g, alpha %.3g\n", worstAll, worstAlpha);
 }
 
 // The reused-destination form writes every texel (the fast path skips the initial fill).

@@ -1,6 +1,5 @@
 // The area filter keeps a lone source texel's flux (issue 6): one texel of 1e30 on a black map at
-// many places (the latlong's poles and seam, cube edges and corners, the sphere map's rim),
-// through both paths (the batch path and ResampleOptions::exact). The source texel is smaller
+// many places (the latlong's poles and seam, cube edges and corners, the sphere map's rim). The source texel is smaller
 // than an output texel except into the cube of 96² faces (0.0245 rad against at most 0.016),
 // kept because the issue measured it.
 #include <gtest/gtest.h>
@@ -21,7 +20,7 @@ struct Pair {
     int fromN;
     Layout to;
     int toN;
-    double bound;  // worst |flux out / flux in − 1| allowed over the positions, both paths
+    double bound;  // worst |flux out / flux in − 1| allowed over the positions
 };
 
 double flux(const Image& img, const Projection& p) {
@@ -33,12 +32,11 @@ double flux(const Image& img, const Projection& p) {
 
 // A map that is black but for texel q (1e30) through the area filter: flux out / flux in. Every
 // output value must be finite and non-negative (a fatal failure otherwise).
-double loneFluxRatio(const Projection& src, const Projection& dst, glm::ivec2 q, bool exact) {
+double loneFluxRatio(const Projection& src, const Projection& dst, glm::ivec2 q) {
     Image img(src.width(), src.height(), 3, 0.0f);
     for (int c = 0; c < 3; ++c) img.at(q.x, q.y)[c] = 1e30f;
     ResampleOptions ro;
     ro.filter = Filter::Area;
-    ro.exact = exact;
     auto r = resample(img, src, dst, ro);
     EXPECT_TRUE(r.ok()) << r.message();
     if (!r.ok()) return 1e300;
@@ -97,8 +95,7 @@ std::vector<glm::ivec2> positions(const Projection& p) {
     return v;
 }
 
-// Each pair's worst |flux out / flux in − 1| over the lone-texel positions at(source, pair), through both
-// paths, asserted below the pair's bound and printed with `label`; at least minPositions of them
+// Each pair's worst |flux out / flux in − 1| over the lone-texel positions at(source, pair), asserted below the pair's bound and printed with `label`; at least minPositions of them
 // on the map. Returns the worst of all.
 template <class Positions>
 double checkLoneTexels(const std::vector<Pair>& pairs, Positions at, const char* label, int minPositions) {
@@ -109,25 +106,22 @@ double checkLoneTexels(const std::vector<Pair>& pairs, Positions at, const char*
         auto dst = makeProjection(pr.to, ds.x, ds.y);
         EXPECT_TRUE(src.ok() && dst.ok());
         if (!src.ok() || !dst.ok()) continue;
-        for (bool exact : {false, true}) {
-            double worst = 0;
-            glm::ivec2 worstAt(0);
-            int n = 0;
-            for (const glm::ivec2 q : at(**src, pr)) {
-                if (!(**src).texelValid(q.x, q.y)) continue;
-                const double err = std::abs(loneFluxRatio(**src, **dst, q, exact) - 1);
-                if (err > worst) worst = err, worstAt = q;
-                ++n;
-            }
-            std::printf("%s %s %d → %s %d, %s: %d positions, worst flux error %.3g at (%d, %d)\n", label,
-                        std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN,
-                        exact ? "exact" : "batch", n, worst, worstAt.x, worstAt.y);
-            worstAll = std::max(worstAll, worst);
-            EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " " << pr.fromN << " → " << layoutName(pr.to) << " "
-                                       << pr.toN << (exact ? " exact" : " batch") << ": worst at (" << worstAt.x << ", "
-                                       << worstAt.y << ")";
-            EXPECT_GE(n, minPositions);  // the positions are on the map
+        double worst = 0;
+        glm::ivec2 worstAt(0);
+        int n = 0;
+        for (const glm::ivec2 q : at(**src, pr)) {
+            if (!(**src).texelValid(q.x, q.y)) continue;
+            const double err = std::abs(loneFluxRatio(**src, **dst, q) - 1);
+            if (err > worst) worst = err, worstAt = q;
+            ++n;
         }
+        std::printf("%s %s %d → %s %d: %d positions, worst flux error %.3g at (%d, %d)\n", label,
+                    std::string(layoutName(pr.from)).c_str(), pr.fromN, std::string(layoutName(pr.to)).c_str(), pr.toN, n,
+                    worst, worstAt.x, worstAt.y);
+        worstAll = std::max(worstAll, worst);
+        EXPECT_LT(worst, pr.bound) << layoutName(pr.from) << " " << pr.fromN << " → " << layoutName(pr.to) << " " << pr.toN
+                                   << ": worst at (" << worstAt.x << ", " << worstAt.y << ")";
+        EXPECT_GE(n, minPositions);  // the positions are on the map
     }
     std::printf("%s: worst flux error %.3g\n", label, worstAll);
     return worstAll;
@@ -136,12 +130,11 @@ double checkLoneTexels(const std::vector<Pair>& pairs, Positions at, const char*
 } // namespace
 
 TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
-    // Bounds: the worst measured over these positions (both paths agree to the printed digits),
-    // about 1.25× for margin. Since the footprint quads (lib/src/area_quad.h: footprints of at
-    // least 3 source texels integrated exactly over the source's texels, neighbours sharing
-    // edges), latlong → latlong 128×64 keeps the flux to 7.7e-6 (the batch path's float corner
-    // positions; 3.6e-8 on the exact path), and the others move (22.5 → 27.5 %, 23.3 → 22.4 %)
-    // where quads meet sub-sampled texels; the rest is unchanged. Sphere 192² → 48² (added):
+    // Bounds: the worst measured over these positions, about 1.25× for margin. Since the
+    // footprint quads (lib/src/area_quad.h: footprints of at least 3 source texels integrated
+    // exactly over the source's texels, neighbours sharing edges), latlong → latlong 128×64
+    // keeps the flux to 7.7e-6 (the float corner positions), and the others move (22.5 → 27.5 %,
+    // 23.3 → 22.4 %) where quads meet sub-sampled texels; the rest is unchanged. Sphere 192² → 48² (added):
     // a rim texel was lost whole (−100 %): an output texel cut by the disc's edge took its
     // sub-sample count from the source's rim texel's longer angular side (radial, long), one
     // sub-sample for a footprint 4 source texels across; its corners on the map now set the
@@ -214,7 +207,7 @@ TEST(StressResample, AreaQuadsKeepALoneTexelsFluxExactly) {
 // destination texels around the pole are traced through the map (polyTexel in resample.cpp: a
 // texel holding the pole winds round it; its neighbours' sides bend round it), and the rows'
 // solid angles differ 3:1, which the interpolated sub-samples did not follow. Measured over
-// every x of rows 0–3 and 127 (256×128) before the traced footprints (both paths alike): sphere 96²
+// every x of rows 0–3 and 127 (256×128) before the traced footprints: sphere 96²
 // +133 %, cube of 96² faces +43 %, 48² −88 %, angular 48² +293 %, cube of 16² faces +349 %.
 // Bounds: the worst measured here (printed) × about 1.25. What is left sits where traced texels
 // meet sub-sampled ones a few rows from the pole.

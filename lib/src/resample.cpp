@@ -283,10 +283,10 @@ void fastPointTileAnyNc(Image& dst, const Image& src, const Projection& srcProj,
 }
 
 
-// ---- The area filter. Both paths share the footprint's sample counts (areaCounts) and the
-// integration over the footprint (areaIntegrate); the batch path (fastAreaTile) computes the
-// counts of ordinary texels from corner directions shared by neighbours and integrates runs of
-// texels with equal counts in one batch of positions.
+// ---- The area filter (fastAreaTile, per tile of destination texels): footprint quads and
+// traced polylines where they are fair stand-ins, else sub-samples, whose counts come from corner
+// directions shared by neighbours (areaCounts where a texel is cut by the map's edge or a seam),
+// integrated in runs of texels with equal counts in one batch of positions.
 struct AreaContext {
     const Image& src;
     const Projection& srcProj;
@@ -456,11 +456,10 @@ constexpr double kQuadMaxExtent = 1024;  // source pixels: longer sides go to th
 constexpr double kPolyTolPx = 0.1, kPolyTolRel = 0.02;
 inline double sideTolerance2(double chord2) { return std::max(kPolyTolPx * kPolyTolPx, kPolyTolRel * kPolyTolRel * chord2); }
 constexpr int kQuadBlock = 16;           // texels per side of the blocks that share a table (a tile has 16)
-// The area filter's batch path maps every point (corners, centres, sides' midpoints, sub-samples)
-// with the exact dirsToPixels, not the point filters' dirsToPixelsWithin: the latlong's float
-// kernel could tip a texel near one of the method choices (quad or sub-samples, the counts) the
-// other way than the exact path, which is the reference; the exact kernels cost no more here
-// (FastPath.AreaAgreesWithTheExactPathAtFullSize).
+// The area filter maps every point (corners, centres, sides' midpoints, sub-samples) with the
+// exact dirsToPixels, not the point filters' dirsToPixelsWithin: the latlong's float kernel could
+// tip a texel near one of the method choices (quad or sub-samples, the counts) one way or the
+// other with the last bits of a position, and the exact kernels cost no more here.
 
 // The quad of a texel's corners (positions and charts in the grid's order 00, 10, 01, 11) and
 // centre, as quadIntegral takes it (00, 10, 11, 01, a latlong's seam unwrapped near corner 00):
@@ -534,46 +533,6 @@ inline void integrateQuad(const AreaContext& a, area::QuadTable& t, const double
                std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), x0, x1, y0, y1);
     area::buildTable(t, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
     area::quadIntegral(t, qx, qy, acc);
-}
-
-// The exact path's quad for texel (x, y): true when written.
-bool quadTexel(const AreaContext& a, int x, int y, area::QuadTable& t, float* out, area::QuadVerdict& verdict, double& centreY) {
-    verdict = area::QuadVerdict::Small;
-    centreY = -1;
-    if (!a.dstProj.texelValid(x, y)) return false;
-    double px[4], py[4];
-    Chart ch[4];
-    for (int k = 0; k < 4; ++k) {
-        const auto d = a.dstProj.pixelToDir(Vec2(x + (k & 1), y + (k >> 1)));
-        const auto q = d ? a.lookup(*d) : std::nullopt;
-        if (!q) return false;
-        px[k] = q->x;
-        py[k] = q->y;
-        ch[k] = a.srcProj.chartAt(*q);
-    }
-    const auto d = a.dstProj.pixelToDir(Vec2(x + 0.5, y + 0.5));
-    const auto c = d ? a.lookup(*d) : std::nullopt;
-    if (!c) return false;
-    double qx[4], qy[4];
-    centreY = c->y;
-    const double ar = footprintQuad(a, px, py, ch, c->x, c->y, a.srcProj.chartAt(*c), qx, qy, &verdict);
-    if (ar == 0) return false;
-    double mx[4], my[4];
-    const Vec2 mid[4] = {Vec2(x + 0.5, y), Vec2(x + 1, y + 0.5), Vec2(x + 0.5, y + 1), Vec2(x, y + 0.5)};
-    for (int k = 0; k < 4; ++k) {
-        const auto dm = a.dstProj.pixelToDir(mid[k]);
-        const auto q = dm ? a.lookup(*dm) : std::nullopt;
-        if (!q) return false;
-        mx[k] = q->x;
-        my[k] = q->y;
-    }
-    if (!sidesStraight(a, qx, qy, mx, my)) {
-        verdict = area::QuadVerdict::Bent;
-        return false;
-    }
-    double acc[kMaxChannels + 1];
-    integrateQuad(a, t, qx, qy, acc);
-    return quadMean(a, t, acc, ar > 0 ? 1.0 : -1.0, out);
 }
 
 // ---- Bent footprints as polylines. Where the quad of a texel's corners is large enough but not
@@ -695,40 +654,6 @@ bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
         area::edgeIntegral(s.table, s.x[size_t(k)], s.y[size_t(k)], s.x[size_t(j)], s.y[size_t(j)], acc);
     }
     return quadMean(a, s.table, acc, area2 > 0 ? 1.0 : -1.0, out);
-}
-
-// Integrates the source over destination texel (x, y) with nx × ny sub-samples weighted by the
-// destination's solid angle; writes out only where the texel is on the map.
-void areaIntegrate(const AreaContext& a, int x, int y, int nx, int ny, float* out, size_t& clamped, size_t& empty) {
-    const int nc = a.src.channels;
-    float v[kMaxChannels];
-    double acc[kMaxChannels] = {0, 0, 0, 0};
-    double wSum = 0, wCovered = 0;
-    for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-            const Vec2 q(x + (i + 0.5) / nx, y + (j + 0.5) / ny);
-            const auto d = a.dstProj.pixelToDir(q);
-            if (!d) continue;
-            const double w = nx * ny == 1 ? 1.0 : a.dstProj.solidAngleDensity(q);
-            if (w <= 0) continue;
-            wSum += w;
-            const auto p = a.lookup(*d);
-            if (!p) continue;
-            // Few samples per axis: bicubic reconstructs the source between them; with three
-            // or more, the box they span dominates and bilinear is enough.
-            if (nx <= 2 && ny <= 2) clamped += sampleBicubic(a.src, a.srcProj, *p, v);
-            else sampleBilinear(a.src, a.srcProj, *p, v);
-            for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
-            wCovered += w;
-        }
-    }
-    if (wSum <= 0) return;
-    if (wCovered <= 0) {
-        ++empty;
-        return;
-    }
-    for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
-    if (a.addAlpha) out[3] = float(wCovered / wSum);
 }
 
 // Bicubic read (float) of the 4×4 texels around p when they are all inside one chart and valid
@@ -1092,7 +1017,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 // texel by its sagitta only (≤ 1/(8r) texel for a disc of radius r ≥ 32 texels; the
                 // cross layouts' unused squares are whole texels), less than the 1/128 texel by
                 // which the sub-samples (≤ 64 per axis) keep off the texel's sides: every
-                // sub-sample would be off the map, and the texel stays 0 as on the exact path.
+                // sub-sample would be off the map, and the texel stays 0.
                 b.nx[i] = b.ny[i] = -1;
                 continue;
             }
@@ -1268,14 +1193,10 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     const bool identity = R == Mat3(1.0);
     const Filter filter = options.filter;
     const int maxSub = std::clamp(options.maxAreaSamples, 1, 256);
-    const bool fastPoint = !options.exact && filter != Filter::Area;
-    const bool fastArea = !options.exact && filter == Filter::Area;
     // Reuse the destination's storage when it has the right size (no allocation, no page
-    // faults on repeated calls). The fast path writes every texel, zeros included.
+    // faults on repeated calls). Both paths write every texel, zeros included.
     if (dst.width != W || dst.height != H || dst.channels != outNc || dst.pixels.size() != size_t(W) * H * outNc)
         dst = Image(W, H, outNc, 0.0f);
-    else if (!fastPoint && !fastArea)
-        std::fill(dst.pixels.begin(), dst.pixels.end(), 0.0f);
 
     std::atomic<size_t> clampedTotal{0}, emptyTotal{0};
     std::atomic<int> rowsDone{0};
@@ -1300,7 +1221,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
             stats->emptyTexels = emptyTotal;
         }
     };
-    if (fastPoint) {
+    if (filter != Filter::Area) {
         const Mat3* Rp = identity ? nullptr : &R;
         forEachTile(kPointTileW, kPointTileH, [] { return std::make_unique<int>(0); },
                     [&](int&, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
@@ -1312,74 +1233,26 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
         });
         return {};
     }
-    std::optional<area::SourceOmega> omega;
-    if (filter == Filter::Area) omega.emplace(srcProj, options.threads);
+    const area::SourceOmega omega(srcProj, options.threads);
     const Layout sl = srcProj.layout();
     const bool oneChart = !area::isCubeLayout(sl);
     const std::vector<double> rowSides = sl == Layout::LatLong ? latlongLongerSides(srcProj) : std::vector<double>();
-    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega ? &*omega : nullptr,
+    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, &omega,
                            sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart,
                            srcProj.chartAt(Vec2(0.5, 0.5)), rowSides.empty() ? nullptr : &rowSides};
-    const auto lookup = [&](const Vec3& d) { return area.lookup(d); };
-    if (fastArea) {
-        forEachTile(kTile, kTile, [] {
-                        // ~1.7 MB of scratch per thread, kept (fresh pages cost more than the tiles).
-                        thread_local std::unique_ptr<AreaBuffers> kept;
-                        if (!kept) kept.reset(new AreaBuffers);
-                        return kept.get();
-                    },
-                    [&](AreaBuffers& buffers, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
-            switch (nc) {
-            case 3: fastAreaTile<3>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
-            case 4: fastAreaTile<4>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
-            default: fastAreaTile<0>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
-            }
-        });
-        return {};
-    }
-
-    parallelFor(H, 8, options.threads, [&](int y0, int y1) {
-        size_t clamped = 0, empty = 0;
-        float v[kMaxChannels];
-        area::QuadTable table;
-        PolyScratch poly;
-        for (int y = y0; y < y1; ++y) {
-            for (int x = 0; x < W; ++x) {
-                float* out = dst.at(x, y);
-                const Vec2 centre(x + 0.5, y + 0.5);
-                if (filter != Filter::Area) {
-                    const auto d = dstProj.pixelToDir(centre);
-                    if (!d) continue;
-                    const auto p = lookup(*d);
-                    if (!p) {
-                        ++empty;
-                        continue;
-                    }
-                    if (filter == Filter::Bicubic) clamped += sampleBicubic(src, srcProj, *p, v);
-                    else sampleAt(src, srcProj, *p, filter, v);
-                    for (int c = 0; c < nc; ++c) out[c] = v[c];
-                    if (addAlpha) out[3] = 1.0f;
-                    continue;
-                }
-                area::QuadVerdict verdict;
-                double quadCentreY;
-                if (quadTexel(area, x, y, table, out, verdict, quadCentreY)) continue;
-                if (polyCandidate(area, verdict, quadCentreY) && polyTexel(area, x, y, poly, out)) continue;
-                int nx, ny;
-                areaCounts(area, x, y, nx, ny);
-                areaIntegrate(area, x, y, nx, ny, out, clamped, empty);
-            }
-            const int done = ++rowsDone;
-            if ((done & 63) == 0) options.reporter.step("resample", double(done) / H);
+    forEachTile(kTile, kTile, [] {
+                    // ~1.7 MB of scratch per thread, kept (fresh pages cost more than the tiles).
+                    thread_local std::unique_ptr<AreaBuffers> kept;
+                    if (!kept) kept.reset(new AreaBuffers);
+                    return kept.get();
+                },
+                [&](AreaBuffers& buffers, int tx0, int tx1, int ty0, int ty1, size_t& clamped, size_t& empty) {
+        switch (nc) {
+        case 3: fastAreaTile<3>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+        case 4: fastAreaTile<4>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
+        default: fastAreaTile<0>(dst, area, buffers, tx0, tx1, ty0, ty1, clamped, empty); break;
         }
-        clampedTotal += clamped;
-        emptyTotal += empty;
     });
-    options.reporter.step("resample", 1.0);
-    if (stats) {
-        stats->negativeClamped = clampedTotal;
-        stats->emptyTexels = emptyTotal;
-    }
     return {};
 }
 

@@ -26,10 +26,6 @@ struct ResampleOptions {
     /// Write alpha 0 where the destination texel has no source (outside the disc...): adds an
     /// alpha channel when the source has none and some destination texel has no data.
     bool addAlpha = false;
-    /// The reference path: every texel through the scalar pixelToDir/dirToPixel (slower; the
-    /// default batch path agrees with it to about 1e-12 of the image size in position, see
-    /// tests/test_fast_path.cpp).
-    bool exact = false;
     Reporter reporter;
 };
 
