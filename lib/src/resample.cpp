@@ -712,6 +712,15 @@ inline bool bilinearDirect(const Image& src, double px, double py, simd::F4& r) 
 
 constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in one batch: every texel's fit
 
+// How fastAreaTile integrates a texel: by sub-samples (None), over its corners' quad with the
+// block's shared table (Quad, its signed area positive or negative) or a table of its own
+// (OwnQuad: its corners unwrapped apart across the tile frame's cut), or along a traced
+// polyline (Poly). A quad or polyline whose integral fails falls back to None; a texel whose
+// polyline was integrated is Done.
+enum class Way : std::uint8_t { None, QuadPos, QuadNeg, OwnQuadPos, OwnQuadNeg, Poly, Done };
+inline bool ownTable(Way w) { return w == Way::OwnQuadPos || w == Way::OwnQuadNeg; }
+inline double areaSign(Way w) { return w == Way::QuadPos || w == Way::OwnQuadPos ? 1.0 : -1.0; }
+
 struct AreaBuffers {
     double dx[kAreaBatch], dy[kAreaBatch], dz[kAreaBatch], px[kAreaBatch], py[kAreaBatch];
     double w[kAreaBatch];  // the sub-samples' solid-angle densities (a destination not equal-area)
@@ -727,7 +736,7 @@ struct AreaBuffers {
     double gpx[kTile][kTile], gpy[kTile][kTile];
     std::uint8_t gvl[kTile][kTile], gfl[kTile][kTile];
     // Texels integrated over their footprint quad (area_quad.h), their values, and the table.
-    std::uint8_t quad[kTile][kTile];  // 0 no, 1 / 2 its signed area > 0 / < 0
+    Way quad[kTile][kTile];  // how each texel of the tile is integrated (Way)
     double qarea[kTile][kTile];
     float qval[kTile][kTile][kMaxChannels];
     double ux[kTile + 1][kTile + 1];  // the corners' x in the tile's frame (a latlong's seam unwrapped)
@@ -837,7 +846,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     };
     for (int r = 0; r < rows; ++r)
         for (int i = 0; i < count; ++i) {
-            b.quad[r][i] = 0;
+            b.quad[r][i] = Way::None;
             b.qarea[r][i] = 0;
             if (!(b.gvl[r][i] && b.gfl[r][i] && b.cv[r][i] && b.cv[r][i + 1] && b.cv[r + 1][i] && b.cv[r + 1][i + 1] &&
                   b.cfl[r][i] && b.cfl[r][i + 1] && b.cfl[r + 1][i] && b.cfl[r + 1][i + 1]))
@@ -849,7 +858,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 b.qarea[r][i] = ar;
                 midRow[r] = midRow[r + 1] = true;
             } else if (polyCandidate(a, verdict, b.gpy[r][i])) {
-                b.quad[r][i] = 8;  // a polyline's, below
+                b.quad[r][i] = Way::Poly;
             }
         }
     // The sides' midpoints' source positions: along the corner rows, and down the columns.
@@ -878,13 +887,13 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             const double mx[4] = {b.hmx[r][i], b.vmx[r][i + 1], b.hmx[r + 1][i], b.vmx[r][i]};
             const double my[4] = {b.hmy[r][i], b.vmy[r][i + 1], b.hmy[r + 1][i], b.vmy[r][i]};
             if (!sidesStraight(a, qx, qy, mx, my)) {
-                b.quad[r][i] = 8;
+                b.quad[r][i] = Way::Poly;
                 continue;
             }
             // A quad across the tile frame's cut (its corners unwrapped apart) is integrated on
             // its own: its edges are not its neighbours'.
             const bool own = qx[1] != px[1] || qx[2] != px[3] || qx[3] != px[2];
-            b.quad[r][i] = std::uint8_t((ar > 0 ? 1 : 2) + (own ? 2 : 0));
+            b.quad[r][i] = own ? (ar > 0 ? Way::OwnQuadPos : Way::OwnQuadNeg) : (ar > 0 ? Way::QuadPos : Way::QuadNeg);
             b.qarea[r][i] = own ? 0 : std::abs(ar);
         }
     // Per block of kQuadBlock² texels: one table over its quads, unless their window is much
@@ -898,7 +907,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             double lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300, sumArea = 0;
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
-                    if (b.quad[r][i] == 0 || b.quad[r][i] > 2) continue;  // own quads (3, 4), polylines (8)
+                    if (b.quad[r][i] != Way::QuadPos && b.quad[r][i] != Way::QuadNeg) continue;
                     sumArea += b.qarea[r][i];
                     for (int dr = 0; dr < 2; ++dr)
                         for (int di = 0; di < 2; ++di) {
@@ -928,21 +937,22 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             const auto vEdge = [&](int r, int i) { return edge(b.evDone[r][i], b.ev[r][i], r, i, r + 1, i); };
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
-                    if (!b.quad[r][i]) continue;
-                    if (b.quad[r][i] == 8) {  // traced through the map (polyTexel)
-                        b.quad[r][i] = polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]) ? 1 : 0;
+                    const Way way = b.quad[r][i];
+                    if (way == Way::None) continue;
+                    if (way == Way::Poly) {  // traced through the map (polyTexel)
+                        b.quad[r][i] = polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]) ? Way::Done : Way::None;
                         continue;
                     }
                     double acc[kMaxChannels + 1];
-                    const double sign = (b.quad[r][i] & 1) ? 1.0 : -1.0;
-                    if (b.quad[r][i] > 2) {
+                    const double sign = areaSign(way);
+                    if (ownTable(way)) {
                         const double px[4] = {b.cpx[r][i], b.cpx[r][i + 1], b.cpx[r + 1][i], b.cpx[r + 1][i + 1]};
                         const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
                         const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
                         double qx[4], qy[4];
                         footprintQuad(a, px, py, ch, b.gpx[r][i], b.gpy[r][i], ch[0], qx, qy);
                         integrateQuad(a, b.own, qx, qy, acc);
-                        if (!quadMean(a, b.own, acc, sign, b.qval[r][i])) b.quad[r][i] = 0;
+                        if (!quadMean(a, b.own, acc, sign, b.qval[r][i])) b.quad[r][i] = Way::None;
                         continue;
                     } else if (shared) {
                         // 00 → 10 → 11 → 01 → 00.
@@ -953,7 +963,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         const double qy[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i + 1], b.cpy[r + 1][i]};
                         integrateQuad(a, b.table, qx, qy, acc);
                     }
-                    if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.quad[r][i] = 0;
+                    if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.quad[r][i] = Way::None;
                 }
         }
     for (int y = ty0; y < ty1; ++y) {
@@ -965,7 +975,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         bool anyStretched = false;
         for (int i = 0; i < count; ++i) {
             const int x = tx0 + i;
-            if (b.quad[top][i]) {
+            if (b.quad[top][i] != Way::None) {
                 b.nx[i] = b.ny[i] = -2;  // integrated over its quad above
                 b.stretched[i] = 0;
                 continue;
