@@ -206,7 +206,8 @@ TEST(ShProjection, ClosedFormInEveryLayout) {
             for (int x = 0; x < c.w; ++x) {
                 const double o = p->texelSolidAngle(x, y);
                 if (!(o > 0)) continue;
-                const double side = c.layout == Layout::CubeStrip ? 2.0 / c.w : std::max(texelAngularExtent(*p, x, y, 1).x, texelAngularExtent(*p, x, y, 1).y);
+                const Vec2 e = texelAngularExtent(*p, x, y, 1);
+                const double side = c.layout == Layout::CubeStrip ? 2.0 / c.w : std::max(e.x, e.y);
                 h2 += o * side * side;
                 omega += o;
             }

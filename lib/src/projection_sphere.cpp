@@ -78,7 +78,6 @@ public:
         return 4.0 * rectDiscArea(x0, x0 + s, y0, y0 + s, 1.0);
     }
 
-
     double solidAngleDensity(const Vec2& p) const override {
         const double x = p.x / half_ - 1.0, y = 1.0 - p.y / half_;
         return x * x + y * y <= 1.0 ? 16.0 / (double(n_) * n_) : 0.0;

@@ -297,7 +297,7 @@ struct AreaContext {
     bool addAlpha;
     // The exact box integral over footprint quads (area_quad.h): the source's texel solid
     // angles, and the width by which its x wraps (a latlong's; 0 for the others).
-    const area::SourceOmega* omega;  // set for Filter::Area
+    const area::SourceOmega& omega;
     double wrapW;
     bool oneChart;  // the source is one chart (not a cube): every position's chart is `whole`
     Chart whole;
@@ -531,7 +531,7 @@ inline void integrateQuad(const AreaContext& a, area::QuadTable& t, const double
     int x0, x1, y0, y1;
     quadWindow(a, std::min({qx[0], qx[1], qx[2], qx[3]}), std::max({qx[0], qx[1], qx[2], qx[3]}),
                std::min({qy[0], qy[1], qy[2], qy[3]}), std::max({qy[0], qy[1], qy[2], qy[3]}), x0, x1, y0, y1);
-    area::buildTable(t, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
+    area::buildTable(t, a.src, a.omega, x0, x1, y0, y1, a.wrapW > 0);
     area::quadIntegral(t, qx, qy, acc);
 }
 
@@ -647,7 +647,7 @@ bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
     int x0, x1, y0, y1;
     quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
     if (double(x1 - x0) * (y1 - y0) > 64.0 * std::abs(area2) + 65536.0) return false;  // a runaway trace
-    area::buildTable(s.table, a.src, *a.omega, x0, x1, y0, y1, a.wrapW > 0);
+    area::buildTable(s.table, a.src, a.omega, x0, x1, y0, y1, a.wrapW > 0);
     double acc[kMaxChannels + 1] = {0, 0, 0, 0, 0};
     for (int k = 0; k < m; ++k) {
         const int j = (k + 1) % m;
@@ -921,7 +921,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             if (sumArea > 0) quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
             const bool shared = sumArea > 0 && double(x1 - x0) * (y1 - y0) <= 8.0 * sumArea + 1024.0;
             if (shared) {
-                area::buildTable(b.table, src, *a.omega, x0, x1, y0, y1, wrap);
+                area::buildTable(b.table, src, a.omega, x0, x1, y0, y1, wrap);
                 for (int r = br; r <= r1; ++r) std::fill_n(b.ehDone[r] + bi, i1 - bi + 1, 0), std::fill_n(b.evDone[r] + bi, i1 - bi + 1, 0);
             }
             // Edge from corner (r, i) to (r2, i2), integrated once into `store` (`done` set).
@@ -1247,7 +1247,7 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     const Layout sl = srcProj.layout();
     const bool oneChart = !area::isCubeLayout(sl);
     const std::vector<double> rowSides = sl == Layout::LatLong ? latlongLongerSides(srcProj) : std::vector<double>();
-    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, &omega,
+    const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega,
                            sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart,
                            srcProj.chartAt(Vec2(0.5, 0.5)), rowSides.empty() ? nullptr : &rowSides};
     forEachTile(kTile, kTile, [] {
