@@ -118,18 +118,18 @@ TEST(Resample, AnalyticWithSun) {
     EXPECT_LT(std::abs(e.all.fluxError), 1e-3);
 }
 
-// The sun 138° from the view axis, near the sphere map's rim: there a destination texel is 0.63°
-// long radially and 0.08° wide (under half a source texel), and the sub-samples' bilinear reads
-// of the 2.3-texel sun are off by a few per cent at its peak (the error falls 4.3× with a
-// 4096×2048 source: the reconstruction, not the truth). Measured 2.21e-2 against the issue's
-// 2e-2, so the bound here holds today's figure (+13 %) so that a regression shows; the flux
-// bound is the issue's.
+// The sun 138° from the view axis, near the sphere map's rim: 2e-2 relative RMSE and 1e-3 flux
+// from the issue. There a destination texel is 0.63° long radially and 0.08° wide (under half a
+// source texel), so the footprint is a sliver, sub-sampled along its own axes with bicubic reads
+// (ownAxisPoints in resample.cpp; measured 1.02e-2). A grid of sub-samples along the
+// destination's axes with bilinear reads gave 2.21e-2: their reads of the 2.3-texel sun miss
+// its peak by a few per cent.
 TEST(Resample, AnalyticWithSunNearTheRim) {
     const double t = 138 * kPi / 180;
     const CompareResult e = sunThroughArea(Vec3(0.6 * std::sin(t), 0.8 * std::sin(t), std::cos(t)));
     std::printf("latlong→sphere area with sun 138° off axis: rel RMSE %.3g, flux %.2e\n", e.all.relRmse,
                 e.all.fluxError);
-    EXPECT_LT(e.all.relRmse, 2.5e-2);
+    EXPECT_LT(e.all.relRmse, 2e-2);
     EXPECT_LT(std::abs(e.all.fluxError), 1e-3);
 }
 

@@ -755,9 +755,60 @@ struct AreaBuffers {
     double lx[5][4 * kTile + 1], ly[5][4 * kTile + 1], lz[5][4 * kTile + 1];
     std::uint8_t lv[5][4 * kTile + 1];
     std::uint8_t stretched[kTile];
+    std::uint8_t quadKnown[kTile];  // its corners all on the source, in one chart (pex, pey known)
+    double sxp[kAreaBatch], syp[kAreaBatch];  // sub-samples' destination positions (ownAxisPoints)
     double pex[kTile], pey[kTile];  // the footprint's extent in source pixels (0: not known, −1: across charts)
     int sx[kTile], sy[kTile];       // the source texel under the centre
 };
+
+// Sub-samples along the footprint's own axes. J (columns: the source-pixel steps of one
+// destination texel along x and y, from its corners) takes the texel's square to a
+// parallelogram of sides σ1 ≥ σ2 along its singular directions. The square is cut into m1
+// slices across V1 (the direction J stretches most), one per source pixel along it, and each
+// slice into m2 pieces, one per source pixel across: a point at each piece's middle, weighted by
+// the piece's length. A footprint 40 px long and diagonal on the destination's grid then takes
+// 40 points where the grid takes 29² = 841. Returns the count, or 0 where that is more than
+// half the grid's gridCount (each of these points is mapped on its own, where the grid's rows go
+// in one batch); the points (destination pixels) in px, py, their weights in w.
+int ownAxisPoints(double x, double y, double a, double b, double c, double d, int maxSub, double* px, double* py,
+                  double* w, int gridCount) {
+    const double A = a * a + b * b + c * c + d * d, D = a * d - b * c;
+    const double s1 = std::sqrt(0.5 * (A + std::sqrt(std::max(0.0, A * A - 4 * D * D))));
+    if (!(s1 > 0)) return 0;
+    const double s2 = std::abs(D) / s1;
+    const double phi = 0.5 * std::atan2(2 * (a * b + c * d), (a * a + c * c) - (b * b + d * d));
+    const double cs = std::cos(phi), sn = std::sin(phi), len = std::abs(cs) + std::abs(sn);
+    int m1 = std::clamp(int(std::ceil(s1 * len - 1e-6)), 1, maxSub), m2 = std::clamp(int(std::ceil(s2 * len - 1e-6)), 1, maxSub);
+    capCounts(m1, m2);
+    if (2 * m1 * m2 > gridCount) return 0;
+    const double cx = x + 0.5, cy = y + 0.5;
+    int n = 0;
+    for (int k = 0; k < m1; ++k) {
+        const double t1 = len * ((k + 0.5) / m1 - 0.5);
+        // The slice {c + t1 V1 + t2 V2} inside the square: |t1 cs − t2 sn| ≤ ½, |t1 sn + t2 cs| ≤ ½.
+        double lo = -1e300, hi = 1e300;
+        const auto clip = [&](double p, double q) {  // |p + q t2| ≤ ½
+            if (std::abs(q) < 1e-12) {
+                if (std::abs(p) > 0.5) hi = lo - 1;
+                return;
+            }
+            double u = (-0.5 - p) / q, v = (0.5 - p) / q;
+            if (u > v) std::swap(u, v);
+            lo = std::max(lo, u), hi = std::min(hi, v);
+        };
+        clip(t1 * cs, -sn);
+        clip(t1 * sn, cs);
+        if (!(hi > lo)) continue;
+        for (int q = 0; q < m2; ++q) {
+            const double t2 = lo + (q + 0.5) * (hi - lo) / m2;
+            px[n] = cx + t1 * cs - t2 * sn;
+            py[n] = cy + t1 * sn + t2 * cs;
+            w[n] = (hi - lo) / m2;
+            ++n;
+        }
+    }
+    return n;
+}
 
 inline double sq3(double ax, double ay, double az, double bx, double by, double bz) {
     return (ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz);
@@ -975,6 +1026,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         bool anyStretched = false;
         for (int i = 0; i < count; ++i) {
             const int x = tx0 + i;
+            b.quadKnown[i] = 0;
             if (b.quad[top][i] != Way::None) {
                 b.nx[i] = b.ny[i] = -2;  // integrated over its quad above
                 b.stretched[i] = 0;
@@ -1001,7 +1053,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     const double qy[4] = {b.cpy[top][i], b.cpy[top][i + 1], b.cpy[bot][i], b.cpy[bot][i + 1]};
                     const Chart ch[4] = {b.cch[top][i], b.cch[top][i + 1], b.cch[bot][i], b.cch[bot][i + 1]};
                     double pex, pey;
-                    if (pixelExtents(srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey;
+                    if (pixelExtents(srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey, b.quadKnown[i] = 1;
                     else b.pex[i] = -1;
                 }
                 b.sx[i] = sx;
@@ -1075,30 +1127,55 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 ++i;
                 continue;
             }
+            // An equal-area destination's stretched footprint: sub-samples along its own axes.
+            int own = 0;
+            if (b.quadKnown[i] && uniform > 0 && nx * ny > 4) {
+                // Corners unwrapped near the first (a latlong's seam may cut the tile's frame here).
+                const auto near = [&](double v) { return wrap ? area::unwrapNear(v, b.ux[top][i], a.wrapW) : v; };
+                const double a00x = b.ux[top][i], a10x = near(b.ux[top][i + 1]), a01x = near(b.ux[bot][i]),
+                             a11x = near(b.ux[bot][i + 1]);
+                const double a00y = b.cpy[top][i], a10y = b.cpy[top][i + 1], a01y = b.cpy[bot][i], a11y = b.cpy[bot][i + 1];
+                own = ownAxisPoints(tx0 + i, y, 0.5 * (a10x - a00x + a11x - a01x), 0.5 * (a01x - a00x + a11x - a10x),
+                                    0.5 * (a10y - a00y + a11y - a01y), 0.5 * (a01y - a00y + a11y - a10y), a.maxSub, b.sxp,
+                                    b.syp, b.w, nx * ny);
+            }
             int run = 1;
-            while (i + run < count && b.nx[i + run] == nx && b.ny[i + run] == ny && (run + 1) * nx * ny <= kAreaBatch) ++run;
-            const int perRow = run * nx, n = perRow * ny;
+            if (!own)
+                while (i + run < count && b.nx[i + run] == nx && b.ny[i + run] == ny && (run + 1) * nx * ny <= kAreaBatch) ++run;
+            const int perRow = own ? own : run * nx, n = own ? own : perRow * ny;
             const bool densities = nx * ny > 1 && !(uniform > 0);
-            for (int j = 0; j < ny; ++j) {
-                dstProj.rowToDirs(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.dx + j * perRow,
-                                  b.dy + j * perRow, b.dz + j * perRow, b.valid + j * perRow);
-                if (densities) dstProj.rowDensities(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.w + j * perRow);
+            if (own) {
+                for (int k = 0; k < own; ++k) {
+                    const auto d = dstProj.pixelToDir(Vec2(b.sxp[k], b.syp[k]));
+                    b.valid[k] = d.has_value();
+                    const Vec3 v = d ? *d : Vec3(0, 0, 1);
+                    b.dx[k] = v.x, b.dy[k] = v.y, b.dz[k] = v.z;
+                }
+            } else {
+                for (int j = 0; j < ny; ++j) {
+                    dstProj.rowToDirs(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.dx + j * perRow,
+                                      b.dy + j * perRow, b.dz + j * perRow, b.valid + j * perRow);
+                    if (densities)
+                        dstProj.rowDensities(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.w + j * perRow);
+                }
             }
             rotate(n);
             srcProj.dirsToPixels(n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
-            const bool cubic = nx <= 2 && ny <= 2;
+            const bool cubic = own || (nx <= 2 && ny <= 2);
+            const int nxL = own ? own : nx, nyL = own ? 1 : ny;
             for (int k = 0; k < run; ++k) {
                 const int x = tx0 + i + k;
                 double acc[kMaxChannels] = {0, 0, 0, 0};
                 simd::D4 acc4;  // the reads in four lanes (NC 3, 4)
                 double wSum = 0, wCovered = 0;
                 float v[kMaxChannels];
-                for (int j = 0; j < ny; ++j) {
-                    for (int s = 0; s < nx; ++s) {
-                        const int idx = j * perRow + k * nx + s;
+                for (int j = 0; j < nyL; ++j) {
+                    for (int s = 0; s < nxL; ++s) {
+                        const int idx = j * perRow + k * nxL + s;
                         if (!b.valid[idx]) continue;
-                        // On the map (valid), an equal-area destination's density is its constant.
-                        const double w = nx * ny == 1 ? 1.0 : uniform > 0 ? uniform : b.w[idx];
+                        // On the map (valid), an equal-area destination's density is its constant
+                        // (times the piece's length along its own axes).
+                        const double w = own ? b.w[idx] : nx * ny == 1 ? 1.0 : uniform > 0 ? uniform : b.w[idx];
                         if (w <= 0) continue;
                         wSum += w;
                         const std::uint8_t flag = b.flags[idx];
