@@ -35,6 +35,60 @@ constexpr std::array<FilterEntry, 4> kFilters = {{
     {Filter::Area, "area"},
 }};
 
+// Bicubic read (float) of the 4×4 texels around p when they are all inside one chart and valid
+// (sampleBicubic's direct case), NC = 3 or 4 channels; false (nothing written) otherwise or when
+// a four-float read could pass the image's end. clampedOut: the undershoot clamp applied.
+// oneChart: the source is one chart, `whole` (else chartAt is asked); full: proj.chartsAreFull().
+template <int NC>
+inline bool bicubicDirect(const Image& src, const Projection& proj, bool oneChart, const Chart& whole, bool full, double px,
+                          double py, simd::F4& r, bool& clampedOut) {
+    const double fx = px - 0.5, fy = py - 0.5;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    if (x0 < 1 || y0 < 1 || x0 + 2 >= src.width || y0 + 2 >= src.height) return false;
+    const Chart chart = oneChart ? whole : proj.chartAt(Vec2(px, py));
+    if (!(x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
+          (full || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) && proj.texelValid(x0 - 1, y0 + 2) &&
+                    proj.texelValid(x0 + 2, y0 + 2)))))
+        return false;
+    const size_t rowStride = size_t(src.width) * NC;
+    const float* base = src.pixels.data() + size_t(y0 - 1) * rowStride + size_t(x0 - 1) * NC;
+    if (base + 3 * rowStride + 3 * NC + 4 > src.pixels.data() + src.pixels.size()) return false;
+    double wx[4], wy[4];
+    cubicWeights(fx - x0, wx);
+    cubicWeights(fy - y0, wy);
+    using simd::F4;
+    F4 acc = simd::splat(0.0f), mn = simd::splat(3.4e38f);
+    for (int j = 0; j < 4; ++j) {
+        const float* row = base + j * rowStride;
+        const F4 t0 = simd::load4(row), t1 = simd::load4(row + NC), t2 = simd::load4(row + 2 * NC),
+                 t3 = simd::load4(row + 3 * NC);
+        F4 h = simd::splat(float(wx[0])) * t0;
+        h = h + simd::splat(float(wx[1])) * t1;
+        h = h + simd::splat(float(wx[2])) * t2;
+        h = h + simd::splat(float(wx[3])) * t3;
+        acc = acc + simd::splat(float(wy[j])) * h;
+        mn = simd::min4(mn, simd::min4(simd::min4(t0, t1), simd::min4(t2, t3)));
+    }
+    // sampleBicubic's undershoot rule: never below the smallest tap where below 0.
+    acc = simd::raiseNegativeUndershoot(acc, mn, NC, clampedOut);
+    // Finite in, finite out: a sum of huge taps may overflow float; clamp as sampleBicubic does.
+    r = simd::max4(simd::min4(acc, simd::splat(3.4e38f)), simd::splat(-3.4e38f));
+    return true;
+}
+
+// bilinearInterior (a flag-2 position: the 2×2 texels interior) in four float lanes, NC = 3 or 4,
+// the same operations per channel; false when a four-float read could pass the image's end.
+template <int NC>
+inline bool bilinearDirect(const Image& src, double px, double py, simd::F4& r) {
+    const double fx = px - 0.5, fy = py - 0.5;
+    const int x0 = int(fx), y0 = int(fy);
+    const size_t rowStride = size_t(src.width) * NC;
+    const float* v00 = src.pixels.data() + size_t(y0) * rowStride + size_t(x0) * NC;
+    if (v00 + rowStride + NC + 4 > src.pixels.data() + src.pixels.size()) return false;
+    r = simd::bilinear4(v00, rowStride, NC, float(fx - x0), float(fy - y0));
+    return true;
+}
+
 // ---- The fast path for the point filters: the destination in tiles of kPointTileW × kPointTileH texels (a
 // tile's source footprint stays in cache), per tile row one batch of directions from the
 // destination (rowToDirs), rotated, one batch of positions from the source (dirsToPixelsWithin,
@@ -116,6 +170,8 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
     const int nc = src.channels, outNc = dst.channels;
     const int count = tx1 - tx0;
     const size_t rowStride = size_t(src.width) * nc;
+    const bool oneChart = !area::isCubeLayout(srcProj.layout()), full = srcProj.chartsAreFull();
+    const Chart whole = srcProj.chartAt(Vec2(0.5, 0.5));
     // Software pipeline: the next row's positions are computed before this row is read (the
     // gather's loads then overlap the next batch's arithmetic).
     mapSpan(dstProj, srcProj, R, tx0 + 0.5, 1.0, ty0 + 0.5, count, buf[0]);
@@ -224,6 +280,16 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
             }
             continue;
         }
+        // A direct read's lanes into out: four floats, or NC where the fourth would pass the span.
+        const auto putLanes = [&](float* o, simd::F4 r, bool four) {
+            if (four) simd::store4(o, r);
+            else {
+                float t4[4];
+                simd::store4(t4, r);
+                for (int c = 0; c < NC; ++c) o[c] = t4[c];
+            }
+            if (addAlpha) o[3] = 1.0f;
+        };
         for (int i = 0; i < count; ++i, out += outNc) {
             const std::uint8_t flag = b.flags[i];
             // Four lanes may be stored when out has four channels or is not the span's last
@@ -242,14 +308,17 @@ void fastPointTile(Image& dst, const Image& src, const Projection& srcProj, cons
                     if (v00 + rowStride + NC + 4 > srcEnd) goto slow;
                     r = simd::bilinear4(v00, rowStride, NC, float(fx - x0), float(fy - y0));
                 }
-                if (store4) simd::store4(out, r);
-                else {
-                    float t4[4];
-                    simd::store4(t4, r);
-                    for (int c = 0; c < NC; ++c) out[c] = t4[c];
-                }
-                if (addAlpha) out[3] = 1.0f;
+                putLanes(out, r, store4);
                 continue;
+            }
+            if constexpr ((NC == 3 || NC == 4) && F == Filter::Bicubic) {
+                simd::F4 r;
+                bool cl = false;
+                if (flag != 0 && flag != kOffMap && bicubicDirect<NC>(src, srcProj, oneChart, whole, full, b.px[i], b.py[i], r, cl)) {
+                    clamped += cl;
+                    putLanes(out, r, store4);
+                    continue;
+                }
             }
         slow:
             if (flag == 0 || flag == kOffMap) {
@@ -654,60 +723,6 @@ bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
         area::edgeIntegral(s.table, s.x[size_t(k)], s.y[size_t(k)], s.x[size_t(j)], s.y[size_t(j)], acc);
     }
     return quadMean(a, s.table, acc, area2 > 0 ? 1.0 : -1.0, out);
-}
-
-// Bicubic read (float) of the 4×4 texels around p when they are all inside one chart and valid
-// (sampleBicubic's direct case), NC = 3 or 4 channels; false (nothing written) otherwise or when
-// a four-float read could pass the image's end. clampedOut: the undershoot clamp applied.
-// oneChart: the source is one chart, `whole` (else chartAt is asked); full: proj.chartsAreFull().
-template <int NC>
-inline bool bicubicDirect(const Image& src, const Projection& proj, bool oneChart, const Chart& whole, bool full, double px,
-                          double py, simd::F4& r, bool& clampedOut) {
-    const double fx = px - 0.5, fy = py - 0.5;
-    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-    if (x0 < 1 || y0 < 1 || x0 + 2 >= src.width || y0 + 2 >= src.height) return false;
-    const Chart chart = oneChart ? whole : proj.chartAt(Vec2(px, py));
-    if (!(x0 - 1 >= chart.x0 && y0 - 1 >= chart.y0 && x0 + 2 < chart.x1 && y0 + 2 < chart.y1 &&
-          (full || (proj.texelValid(x0 - 1, y0 - 1) && proj.texelValid(x0 + 2, y0 - 1) && proj.texelValid(x0 - 1, y0 + 2) &&
-                    proj.texelValid(x0 + 2, y0 + 2)))))
-        return false;
-    const size_t rowStride = size_t(src.width) * NC;
-    const float* base = src.pixels.data() + size_t(y0 - 1) * rowStride + size_t(x0 - 1) * NC;
-    if (base + 3 * rowStride + 3 * NC + 4 > src.pixels.data() + src.pixels.size()) return false;
-    double wx[4], wy[4];
-    cubicWeights(fx - x0, wx);
-    cubicWeights(fy - y0, wy);
-    using simd::F4;
-    F4 acc = simd::splat(0.0f), mn = simd::splat(3.4e38f);
-    for (int j = 0; j < 4; ++j) {
-        const float* row = base + j * rowStride;
-        const F4 t0 = simd::load4(row), t1 = simd::load4(row + NC), t2 = simd::load4(row + 2 * NC),
-                 t3 = simd::load4(row + 3 * NC);
-        F4 h = simd::splat(float(wx[0])) * t0;
-        h = h + simd::splat(float(wx[1])) * t1;
-        h = h + simd::splat(float(wx[2])) * t2;
-        h = h + simd::splat(float(wx[3])) * t3;
-        acc = acc + simd::splat(float(wy[j])) * h;
-        mn = simd::min4(mn, simd::min4(simd::min4(t0, t1), simd::min4(t2, t3)));
-    }
-    // sampleBicubic's undershoot rule: never below the smallest tap where below 0.
-    acc = simd::raiseNegativeUndershoot(acc, mn, NC, clampedOut);
-    // Finite in, finite out: a sum of huge taps may overflow float; clamp as sampleBicubic does.
-    r = simd::max4(simd::min4(acc, simd::splat(3.4e38f)), simd::splat(-3.4e38f));
-    return true;
-}
-
-// bilinearInterior (a flag-2 position: the 2×2 texels interior) in four float lanes, NC = 3 or 4,
-// the same operations per channel; false when a four-float read could pass the image's end.
-template <int NC>
-inline bool bilinearDirect(const Image& src, double px, double py, simd::F4& r) {
-    const double fx = px - 0.5, fy = py - 0.5;
-    const int x0 = int(fx), y0 = int(fy);
-    const size_t rowStride = size_t(src.width) * NC;
-    const float* v00 = src.pixels.data() + size_t(y0) * rowStride + size_t(x0) * NC;
-    if (v00 + rowStride + NC + 4 > src.pixels.data() + src.pixels.size()) return false;
-    r = simd::bilinear4(v00, rowStride, NC, float(fx - x0), float(fy - y0));
-    return true;
 }
 
 constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in one batch: every texel's fit
