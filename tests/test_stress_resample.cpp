@@ -227,3 +227,25 @@ TEST(StressResample, AreaFilterKeepsAPoleTexelsFlux) {
     };
     checkLoneTexels(pairs, poleRows, "pole texel", 35);
 }
+
+// A lone texel on a cube source's face edges and corners, under footprints of several source
+// texels (4:1 reductions): the output texels around it have corners on different faces, or sides
+// that bend into the next face. They are integrated in each face's plane (facesTexel in
+// resample.cpp). Measured before that (sub-samples): 5.1 % into the latlong, 20.6 % into the
+// cube, 10.7 % into the sphere map. Bounds: into the cube every footprint round the texel is
+// integrated exactly, so the quads' 1e-4 (test above; measured 2.5e-5); elsewhere the worst
+// measured (printed) × about 1.25, where a sub-sampled texel (a sphere map's rim, footprints
+// under 3 source texels) meets the exact ones.
+TEST(StressResample, AreaFilterKeepsACubeEdgeTexelsFlux) {
+    const std::vector<Pair> pairs = {
+        {Layout::CubeStrip, 64, Layout::LatLong, 32, 1.25e-3},  // measured 9.9e-4
+        {Layout::CubeStrip, 64, Layout::CubeStrip, 16, 1e-4},
+        {Layout::CubeStrip, 64, Layout::Sphere, 48, 0.037},     // measured 2.9e-2
+    };
+    const auto edges = [](const Projection& p, const Pair&) {
+        std::vector<glm::ivec2> v = positions(p);
+        v.resize(48);  // the faces' edges and corners (8 per face)
+        return v;
+    };
+    checkLoneTexels(pairs, edges, "cube edge texel", 48);
+}

@@ -94,6 +94,18 @@ public:
 
     Vec3 dirInChart(const Vec2& p, const Chart& chart) const { return dirInFace(faceOfChart(chart), p); }
 
+    // dirInChart's inverse: where dir meets the plane of chart's face, in image pixels (past the
+    // face's cell where dir lies on another face); none where dir does not reach the plane.
+    std::optional<Vec2> pixelInChart(const Vec3& dir, const Chart& chart) const {
+        const int f = faceOfChart(chart);
+        const FaceAxes& fa = kFaces[f];
+        const double depth = glm::dot(dir, fa.c);
+        if (!(depth > 1e-6 * glm::length(dir))) return std::nullopt;
+        double lx = (glm::dot(dir, fa.u) / depth + 1.0) * 0.5 * n_, ly = (glm::dot(dir, fa.v) / depth + 1.0) * 0.5 * n_;
+        if (place_[f].rotated) lx = n_ - lx, ly = n_ - ly;
+        return Vec2(place_[f].col * n_ + lx, place_[f].row * n_ + ly);
+    }
+
     bool texelValid(int x, int y) const override {
         if (x < 0 || y < 0 || x >= width() || y >= height()) return false;
         return cellFace_[(y / n_) * 4 + x / n_] >= 0;
@@ -291,6 +303,11 @@ std::unique_ptr<Projection> makeCubeProjection(Layout layout, int w, int h) {
 Vec3 pixelToDirExtendedInChart(const Projection& proj, const Vec2& pixel, const Chart& chart) {
     if (auto* cube = dynamic_cast<const CubeProjection*>(&proj)) return cube->dirInChart(pixel, chart);
     return proj.pixelToDirExtended(pixel);
+}
+
+std::optional<Vec2> dirToPixelInChart(const Projection& proj, const Vec3& dir, const Chart& chart) {
+    if (auto* cube = dynamic_cast<const CubeProjection*>(&proj)) return cube->pixelInChart(dir, chart);
+    return proj.dirToPixel(dir);
 }
 
 } // namespace sphmap

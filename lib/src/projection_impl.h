@@ -1,6 +1,7 @@
 #pragma once
 // Factories for the concrete layouts (one file each) and the helpers they share.
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "sphmap/projection.h"
@@ -15,6 +16,10 @@ std::unique_ptr<Projection> makeCubeProjection(Layout layout, int width, int hei
 /// pixelToDirExtended, except that a cube layout continues the plane of the face `chart`
 /// covers (the face a virtual texel next to it belongs to).
 Vec3 pixelToDirExtendedInChart(const Projection& proj, const Vec2& pixel, const Chart& chart);
+/// Its inverse: where dir meets the plane of the cube face `chart` covers, in image pixels,
+/// beyond the face's cell too (none where dir does not reach that plane); dirToPixel for the
+/// other layouts.
+std::optional<Vec2> dirToPixelInChart(const Projection& proj, const Vec3& dir, const Chart& chart);
 
 /// After a fast::*DirsToPixels kernel: the lanes it flagged kRedo (not an ordinary finite
 /// direction) through the exact dirToPixel.

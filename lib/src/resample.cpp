@@ -617,7 +617,8 @@ constexpr int kPolyMaxDepth = 10;     // halvings per side (1024 pieces)
 constexpr int kPolyMaxPoints = 2048;  // the whole polyline's
 
 struct PolyScratch {
-    std::vector<double> x, y;
+    std::vector<double> x, y, tx, ty;
+    std::vector<Vec3> dirs;  // facesTexel's polyline
     area::QuadTable table;
 };
 
@@ -725,14 +726,150 @@ bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
     return quadMean(a, s.table, acc, area2 > 0 ? 1.0 : -1.0, out);
 }
 
+// ---- Footprints across a cube's edges. A texel whose corners lie on different faces of a cube
+// source is cut by the faces: its outline is carried into the plane of each face it reaches
+// (dirToPixelInChart, past the face's square), clipped there to the square and integrated in
+// that face's table; the pieces add up to the footprint. A face maps great circles to straight
+// lines, so a side straight in one face's plane is straight in the next one's, and a quad in one
+// face beside it shares the side: a lone texel's flux is handed out once here too.
+
+// The polygon (x, y) clipped to the box [x0, x1] × [y0, y1] (Sutherland–Hodgman), in place.
+void clipToBox(std::vector<double>& x, std::vector<double>& y, const double box[4], std::vector<double>& tx,
+               std::vector<double>& ty) {
+    for (int side = 0; side < 4 && !x.empty(); ++side) {
+        const bool alongX = side < 2;  // the side x = box[side] (0, 1) or y = box[side] (2, 3)
+        const double at = box[side], keep = side % 2 == 0 ? 1.0 : -1.0;
+        const auto in = [&](size_t k) { return keep * ((alongX ? x[k] : y[k]) - at) >= 0; };
+        tx.clear();
+        ty.clear();
+        for (size_t k = 0, n = x.size(); k < n; ++k) {
+            const size_t j = (k + 1) % n;
+            if (in(k)) tx.push_back(x[k]), ty.push_back(y[k]);
+            if (in(k) != in(j)) {
+                const double t = ((alongX ? x[k] : y[k]) - at) / ((alongX ? x[k] - x[j] : y[k] - y[j]));
+                tx.push_back(alongX ? at : x[k] + t * (x[j] - x[k]));
+                ty.push_back(alongX ? y[k] + t * (y[j] - y[k]) : at);
+            }
+        }
+        x.swap(tx);
+        y.swap(ty);
+    }
+    // The crossings are interpolated: keep their rounding inside the box.
+    for (size_t k = 0; k < x.size(); ++k) x[k] = std::clamp(x[k], box[0], box[1]), y[k] = std::clamp(y[k], box[2], box[3]);
+}
+
+// The direction of destination position q on the side of a texel in chart dstChart (a cube
+// face's side read in its own face), in the source's frame.
+inline std::optional<Vec3> sourceDir(const AreaContext& a, const Vec2& q, const Chart& dstChart) {
+    auto d = a.dstProj.pixelToDir(q);
+    if (d && area::isCubeLayout(a.dstProj.layout())) d = pixelToDirExtendedInChart(a.dstProj, q, dstChart);
+    if (!d) return std::nullopt;
+    return a.identity ? *d : a.R * *d;
+}
+
+// Appends the directions of side A → B (A included, B not), halved until each piece is straight
+// in the plane of chart `ref` as traceSide's are in the source (sideTolerance2): false when a
+// point is off the maps or out of that plane, or past kPolyMaxPoints.
+bool traceSideInPlane(const AreaContext& a, const Vec2& A, const Vec3& dA, const Vec2& B, const Vec3& dB,
+                      const Chart& dstChart, const Chart& ref, int depth, std::vector<Vec3>& out) {
+    const Vec2 M = 0.5 * (A + B);
+    const auto dM = sourceDir(a, M, dstChart);
+    const auto pA = dirToPixelInChart(a.srcProj, dA, ref), pB = dirToPixelInChart(a.srcProj, dB, ref);
+    const auto pM = dM ? dirToPixelInChart(a.srcProj, *dM, ref) : std::nullopt;
+    if (!pA || !pB || !pM) return false;
+    const Vec2 dev = *pM - 0.5 * (*pA + *pB), chord = *pB - *pA;
+    if (depth < kPolyMaxDepth && !(dev.x * dev.x + dev.y * dev.y <= sideTolerance2(chord.x * chord.x + chord.y * chord.y)))
+        return traceSideInPlane(a, A, dA, M, *dM, dstChart, ref, depth + 1, out) &&
+               traceSideInPlane(a, M, *dM, B, dB, dstChart, ref, depth + 1, out);
+    if (int(out.size()) + 1 > kPolyMaxPoints) return false;
+    out.push_back(dA);
+    return true;
+}
+
+// Texel (x, y) over its footprint across a cube source's faces: true when written. Its sides are
+// traced in the plane of its centre's face; the polyline is carried into the plane of every face
+// it reaches, clipped to the face's square and integrated in that face's table. False where a
+// point is off the maps or the footprint is under 3 source texels or under 1 across
+// (fairQuadArea's Small and Thin, in the centre's face): the sub-samples take it.
+bool facesTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
+    const Chart dstChart = a.dstProj.chartAt(Vec2(x + 0.5, y + 0.5));
+    const Vec2 corner[4] = {Vec2(x, y), Vec2(x + 1, y), Vec2(x + 1, y + 1), Vec2(x, y + 1)};  // round the texel
+    Vec3 d[4];
+    for (int k = 0; k < 4; ++k) {
+        const auto v = sourceDir(a, corner[k], dstChart);
+        if (!v) return false;
+        d[k] = *v;
+    }
+    const auto dc = sourceDir(a, Vec2(x + 0.5, y + 0.5), dstChart);
+    const auto pc = dc ? a.srcProj.dirToPixel(*dc) : std::nullopt;
+    if (!pc) return false;
+    const Chart ref = a.srcProj.chartAt(*pc);
+    double qx[4], qy[4];
+    for (int k = 0; k < 4; ++k) {
+        const auto v = dirToPixelInChart(a.srcProj, d[k], ref);
+        if (!v) return false;
+        qx[k] = v->x, qy[k] = v->y;
+    }
+    area::QuadVerdict verdict;
+    area::fairQuadArea(qx, qy, pc->x, pc->y, std::min(kQuadMaxExtent, double(ref.x1 - ref.x0)), &verdict);
+    if (verdict == area::QuadVerdict::Small || verdict == area::QuadVerdict::Thin) return false;
+    std::vector<Vec3>& line = s.dirs;
+    line.clear();
+    for (int k = 0; k < 4; ++k)
+        if (!traceSideInPlane(a, corner[k], d[k], corner[(k + 1) & 3], d[(k + 1) & 3], dstChart, ref, 0, line)) return false;
+    const int nc = a.src.channels;
+    double acc[kMaxChannels + 1] = {0, 0, 0, 0, 0};
+    float lo[kMaxChannels], hi[kMaxChannels];
+    std::fill_n(lo, kMaxChannels, 3.4e38f);
+    std::fill_n(hi, kMaxChannels, -3.4e38f);
+    // Every face whose plane the whole polyline reaches (round a cube's corner a footprint may
+    // cut a face that holds none of its corners; one that some point does not reach is 90° away
+    // from it, and the footprint is not on that face's square).
+    for (const Vec3& axis : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
+        const Chart ch = a.srcProj.chartAt(*a.srcProj.dirToPixel(axis));
+        s.x.clear();
+        s.y.clear();
+        for (const Vec3& v : line) {
+            const auto p = dirToPixelInChart(a.srcProj, v, ch);
+            if (!p) break;
+            s.x.push_back(p->x);
+            s.y.push_back(p->y);
+        }
+        if (s.x.size() < line.size()) continue;
+        const double box[4] = {double(ch.x0), double(ch.x1), double(ch.y0), double(ch.y1)};
+        clipToBox(s.x, s.y, box, s.tx, s.ty);
+        const size_t m = s.x.size();
+        if (m < 3) continue;
+        double area2 = 0;
+        for (size_t k = 0; k < m; ++k) area2 += s.x[k] * s.y[(k + 1) % m] - s.x[(k + 1) % m] * s.y[k];
+        const auto [xl, xh] = std::minmax_element(s.x.begin(), s.x.end());
+        const auto [yl, yh] = std::minmax_element(s.y.begin(), s.y.end());
+        int x0, x1, y0, y1;
+        quadWindow(a, *xl, *xh, *yl, *yh, x0, x1, y0, y1);
+        x0 = std::max(x0, ch.x0), x1 = std::min(x1, ch.x1), y0 = std::max(y0, ch.y0), y1 = std::min(y1, ch.y1);
+        if (!(area2 != 0) || x1 <= x0 || y1 <= y0) continue;  // a piece of no area on the square's side
+        area::buildTable(s.table, a.src, a.omega, x0, x1, y0, y1, false);
+        double part[kMaxChannels + 1] = {0, 0, 0, 0, 0};
+        for (size_t k = 0; k < m; ++k) area::edgeIntegral(s.table, s.x[k], s.y[k], s.x[(k + 1) % m], s.y[(k + 1) % m], part);
+        const double sign = area2 > 0 ? 1.0 : -1.0;
+        for (int c = 0; c <= nc; ++c) acc[c] += sign * part[c];
+        for (int c = 0; c < nc; ++c) lo[c] = std::min(lo[c], s.table.lo[c]), hi[c] = std::max(hi[c], s.table.hi[c]);
+    }
+    const double om = acc[nc];
+    if (!(om > 0)) return false;
+    for (int c = 0; c < nc; ++c) out[c] = std::clamp(float(acc[c] / om), lo[c], hi[c]);
+    if (a.addAlpha) out[3] = 1.0f;
+    return true;
+}
+
 constexpr int kAreaBatch = kMaxAreaSamplesPerTexel;  // sub-samples mapped in one batch: every texel's fit
 
 // How fastAreaTile integrates a texel: by sub-samples (None), over its corners' quad with the
 // block's shared table (Quad, its signed area positive or negative) or a table of its own
 // (OwnQuad: its corners unwrapped apart across the tile frame's cut), or along a traced
-// polyline (Poly). A quad or polyline whose integral fails falls back to None; a texel whose
-// polyline was integrated is Done.
-enum class Way : std::uint8_t { None, QuadPos, QuadNeg, OwnQuadPos, OwnQuadNeg, Poly, Done };
+// polyline (Poly), or across a cube source's faces (Faces). A quad, polyline or faces' integral
+// that fails falls back to None; a texel whose polyline or faces were integrated is Done.
+enum class Way : std::uint8_t { None, QuadPos, QuadNeg, OwnQuadPos, OwnQuadNeg, Poly, Faces, Done };
 inline bool ownTable(Way w) { return w == Way::OwnQuadPos || w == Way::OwnQuadNeg; }
 inline double areaSign(Way w) { return w == Way::QuadPos || w == Way::OwnQuadPos ? 1.0 : -1.0; }
 
@@ -925,6 +1062,9 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 midRow[r] = midRow[r + 1] = true;
             } else if (polyCandidate(a, verdict, b.gpy[r][i])) {
                 b.quad[r][i] = Way::Poly;
+            } else if (!a.oneChart && !(sameChart(b.cch[r][i], b.cch[r][i + 1]) && sameChart(b.cch[r][i], b.cch[r + 1][i]) &&
+                                        sameChart(b.cch[r][i], b.cch[r + 1][i + 1]))) {
+                b.quad[r][i] = Way::Faces;  // across a cube source's edge (facesTexel)
             }
         }
     // The sides' midpoints' source positions: along the corner rows, and down the columns.
@@ -1005,8 +1145,12 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 for (int i = bi; i < i1; ++i) {
                     const Way way = b.quad[r][i];
                     if (way == Way::None) continue;
-                    if (way == Way::Poly) {  // traced through the map (polyTexel)
-                        b.quad[r][i] = polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]) ? Way::Done : Way::None;
+                    if (way == Way::Poly || way == Way::Faces) {  // traced through the map, or across faces
+                        // A cube source's bent footprint is traced in its faces' planes too: its
+                        // sides may bend into the next face though its corners do not.
+                        const bool ok = a.oneChart ? polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i])
+                                                   : facesTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]);
+                        b.quad[r][i] = ok ? Way::Done : Way::None;
                         continue;
                     }
                     double acc[kMaxChannels + 1];
