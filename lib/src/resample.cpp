@@ -372,10 +372,12 @@ struct AreaContext {
     Chart whole;
     // A latlong source's texel size per row in closed form (latlongLongerSides); null otherwise.
     const std::vector<double>* rowSides;
-    std::optional<Vec2> lookup(const Vec3& d) const {
-        // A position outside the source image has no data (a mirror ball partly out of the
-        // photo): never read the clamped border instead.
-        const auto p = srcProj.dirToPixel(identity ? d : R * d);
+    std::optional<Vec2> lookup(const Vec3& d) const { return inSource(identity ? d : R * d); }
+    // The source position of a direction already in the source's frame. A position outside the
+    // source image has no data (a mirror ball partly out of the photo): never read the clamped
+    // border instead.
+    std::optional<Vec2> inSource(const Vec3& s) const {
+        const auto p = srcProj.dirToPixel(s);
         if (!p || !(p->x >= 0 && p->y >= 0 && p->x <= src.width && p->y <= src.height)) return std::nullopt;
         return p;
     }
@@ -622,13 +624,21 @@ struct PolyScratch {
     area::QuadTable table;
 };
 
+// The direction of destination position q on the side of a texel in chart dstChart (a cube
+// face's side read in its own face), in the source's frame.
+inline std::optional<Vec3> sourceDir(const AreaContext& a, const Vec2& q, const Chart& dstChart) {
+    auto d = a.dstProj.pixelToDir(q);
+    if (d && area::isCubeLayout(a.dstProj.layout())) d = pixelToDirExtendedInChart(a.dstProj, q, dstChart);
+    if (!d) return std::nullopt;
+    return a.identity ? *d : a.R * *d;
+}
+
 // The source position of destination position q on the side of a texel in chart dstChart (a
 // cube face's side is read in its own face, not the next one's), a latlong's x unwrapped near
 // nearX (not when nearX is NaN).
 inline std::optional<Vec2> polyPoint(const AreaContext& a, const Vec2& q, const Chart& dstChart, double nearX) {
-    auto d = a.dstProj.pixelToDir(q);
-    if (d && area::isCubeLayout(a.dstProj.layout())) d = pixelToDirExtendedInChart(a.dstProj, q, dstChart);
-    auto p = d ? a.lookup(*d) : std::nullopt;
+    const auto d = sourceDir(a, q, dstChart);
+    auto p = d ? a.inSource(*d) : std::nullopt;
     if (p && a.wrapW > 0 && !std::isnan(nearX)) p->x = area::unwrapNear(p->x, nearX, a.wrapW);
     return p;
 }
@@ -758,15 +768,6 @@ void clipToBox(std::vector<double>& x, std::vector<double>& y, const double box[
     for (size_t k = 0; k < x.size(); ++k) x[k] = std::clamp(x[k], box[0], box[1]), y[k] = std::clamp(y[k], box[2], box[3]);
 }
 
-// The direction of destination position q on the side of a texel in chart dstChart (a cube
-// face's side read in its own face), in the source's frame.
-inline std::optional<Vec3> sourceDir(const AreaContext& a, const Vec2& q, const Chart& dstChart) {
-    auto d = a.dstProj.pixelToDir(q);
-    if (d && area::isCubeLayout(a.dstProj.layout())) d = pixelToDirExtendedInChart(a.dstProj, q, dstChart);
-    if (!d) return std::nullopt;
-    return a.identity ? *d : a.R * *d;
-}
-
 // Appends the directions of side A → B (A included, B not), halved until each piece is straight
 // in the plane of chart `ref` as traceSide's are in the source (sideTolerance2): false when a
 // point is off the maps or out of that plane, or past kPolyMaxPoints.
@@ -888,7 +889,7 @@ struct AreaBuffers {
     double gpx[kTile][kTile], gpy[kTile][kTile];
     std::uint8_t gvl[kTile][kTile], gfl[kTile][kTile];
     // Texels integrated over their footprint quad (area_quad.h), their values, and the table.
-    Way quad[kTile][kTile];  // how each texel of the tile is integrated (Way)
+    Way way[kTile][kTile];  // how each texel of the tile is integrated
     double qarea[kTile][kTile];
     float qval[kTile][kTile][kMaxChannels];
     double ux[kTile + 1][kTile + 1];  // the corners' x in the tile's frame (a latlong's seam unwrapped)
@@ -1049,7 +1050,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
     };
     for (int r = 0; r < rows; ++r)
         for (int i = 0; i < count; ++i) {
-            b.quad[r][i] = Way::None;
+            b.way[r][i] = Way::None;
             b.qarea[r][i] = 0;
             if (!(b.gvl[r][i] && b.gfl[r][i] && b.cv[r][i] && b.cv[r][i + 1] && b.cv[r + 1][i] && b.cv[r + 1][i + 1] &&
                   b.cfl[r][i] && b.cfl[r][i + 1] && b.cfl[r + 1][i] && b.cfl[r + 1][i + 1]))
@@ -1061,10 +1062,10 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 b.qarea[r][i] = ar;
                 midRow[r] = midRow[r + 1] = true;
             } else if (polyCandidate(a, verdict, b.gpy[r][i])) {
-                b.quad[r][i] = Way::Poly;
+                b.way[r][i] = Way::Poly;
             } else if (!a.oneChart && !(sameChart(b.cch[r][i], b.cch[r][i + 1]) && sameChart(b.cch[r][i], b.cch[r + 1][i]) &&
                                         sameChart(b.cch[r][i], b.cch[r + 1][i + 1]))) {
-                b.quad[r][i] = Way::Faces;  // across a cube source's edge (facesTexel)
+                b.way[r][i] = Way::Faces;  // across a cube source's edge (facesTexel)
             }
         }
     // The sides' midpoints' source positions: along the corner rows, and down the columns.
@@ -1093,13 +1094,13 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             const double mx[4] = {b.hmx[r][i], b.vmx[r][i + 1], b.hmx[r + 1][i], b.vmx[r][i]};
             const double my[4] = {b.hmy[r][i], b.vmy[r][i + 1], b.hmy[r + 1][i], b.vmy[r][i]};
             if (!sidesStraight(a, qx, qy, mx, my)) {
-                b.quad[r][i] = Way::Poly;
+                b.way[r][i] = Way::Poly;
                 continue;
             }
             // A quad across the tile frame's cut (its corners unwrapped apart) is integrated on
             // its own: its edges are not its neighbours'.
             const bool own = qx[1] != px[1] || qx[2] != px[3] || qx[3] != px[2];
-            b.quad[r][i] = own ? (ar > 0 ? Way::OwnQuadPos : Way::OwnQuadNeg) : (ar > 0 ? Way::QuadPos : Way::QuadNeg);
+            b.way[r][i] = own ? (ar > 0 ? Way::OwnQuadPos : Way::OwnQuadNeg) : (ar > 0 ? Way::QuadPos : Way::QuadNeg);
             b.qarea[r][i] = own ? 0 : std::abs(ar);
         }
     // Per block of kQuadBlock² texels: one table over its quads, unless their window is much
@@ -1113,7 +1114,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             double lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300, sumArea = 0;
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
-                    if (b.quad[r][i] != Way::QuadPos && b.quad[r][i] != Way::QuadNeg) continue;
+                    if (b.way[r][i] != Way::QuadPos && b.way[r][i] != Way::QuadNeg) continue;
                     sumArea += b.qarea[r][i];
                     for (int dr = 0; dr < 2; ++dr)
                         for (int di = 0; di < 2; ++di) {
@@ -1143,14 +1144,14 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             const auto vEdge = [&](int r, int i) { return edge(b.evDone[r][i], b.ev[r][i], r, i, r + 1, i); };
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
-                    const Way way = b.quad[r][i];
+                    const Way way = b.way[r][i];
                     if (way == Way::None) continue;
                     if (way == Way::Poly || way == Way::Faces) {  // traced through the map, or across faces
                         // A cube source's bent footprint is traced in its faces' planes too: its
                         // sides may bend into the next face though its corners do not.
                         const bool ok = a.oneChart ? polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i])
                                                    : facesTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]);
-                        b.quad[r][i] = ok ? Way::Done : Way::None;
+                        b.way[r][i] = ok ? Way::Done : Way::None;
                         continue;
                     }
                     double acc[kMaxChannels + 1];
@@ -1162,7 +1163,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         double qx[4], qy[4];
                         footprintQuad(a, px, py, ch, b.gpx[r][i], b.gpy[r][i], ch[0], qx, qy);
                         integrateQuad(a, b.own, qx, qy, acc);
-                        if (!quadMean(a, b.own, acc, sign, b.qval[r][i])) b.quad[r][i] = Way::None;
+                        if (!quadMean(a, b.own, acc, sign, b.qval[r][i])) b.way[r][i] = Way::None;
                         continue;
                     } else if (shared) {
                         // 00 → 10 → 11 → 01 → 00.
@@ -1173,7 +1174,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                         const double qy[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i + 1], b.cpy[r + 1][i]};
                         integrateQuad(a, b.table, qx, qy, acc);
                     }
-                    if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.quad[r][i] = Way::None;
+                    if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.way[r][i] = Way::None;
                 }
         }
     for (int y = ty0; y < ty1; ++y) {
@@ -1186,7 +1187,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         for (int i = 0; i < count; ++i) {
             const int x = tx0 + i;
             b.quadKnown[i] = 0;
-            if (b.quad[top][i] != Way::None) {
+            if (b.way[top][i] != Way::None) {
                 b.nx[i] = b.ny[i] = -2;  // integrated over its quad above
                 b.stretched[i] = 0;
                 continue;
