@@ -771,17 +771,17 @@ void clipToBox(std::vector<double>& x, std::vector<double>& y, const double box[
 // Appends the directions of side A → B (A included, B not), halved until each piece is straight
 // in the plane of chart `ref` as traceSide's are in the source (sideTolerance2): false when a
 // point is off the maps or out of that plane, or past kPolyMaxPoints.
-bool traceSideInPlane(const AreaContext& a, const Vec2& A, const Vec3& dA, const Vec2& B, const Vec3& dB,
-                      const Chart& dstChart, const Chart& ref, int depth, std::vector<Vec3>& out) {
+// pA, pB: dA, dB in that plane.
+bool traceSideInPlane(const AreaContext& a, const Vec2& A, const Vec3& dA, const Vec2& pA, const Vec2& B, const Vec3& dB,
+                      const Vec2& pB, const Chart& dstChart, const Chart& ref, int depth, std::vector<Vec3>& out) {
     const Vec2 M = 0.5 * (A + B);
     const auto dM = sourceDir(a, M, dstChart);
-    const auto pA = dirToPixelInChart(a.srcProj, dA, ref), pB = dirToPixelInChart(a.srcProj, dB, ref);
     const auto pM = dM ? dirToPixelInChart(a.srcProj, *dM, ref) : std::nullopt;
-    if (!pA || !pB || !pM) return false;
-    const Vec2 dev = *pM - 0.5 * (*pA + *pB), chord = *pB - *pA;
+    if (!pM) return false;
+    const Vec2 dev = *pM - 0.5 * (pA + pB), chord = pB - pA;
     if (depth < kPolyMaxDepth && !(dev.x * dev.x + dev.y * dev.y <= sideTolerance2(chord.x * chord.x + chord.y * chord.y)))
-        return traceSideInPlane(a, A, dA, M, *dM, dstChart, ref, depth + 1, out) &&
-               traceSideInPlane(a, M, *dM, B, dB, dstChart, ref, depth + 1, out);
+        return traceSideInPlane(a, A, dA, pA, M, *dM, *pM, dstChart, ref, depth + 1, out) &&
+               traceSideInPlane(a, M, *dM, *pM, B, dB, pB, dstChart, ref, depth + 1, out);
     if (int(out.size()) + 1 > kPolyMaxPoints) return false;
     out.push_back(dA);
     return true;
@@ -805,10 +805,12 @@ bool facesTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) 
     const auto pc = dc ? a.srcProj.dirToPixel(*dc) : std::nullopt;
     if (!pc) return false;
     const Chart ref = a.srcProj.chartAt(*pc);
+    Vec2 p[4];
     double qx[4], qy[4];
     for (int k = 0; k < 4; ++k) {
         const auto v = dirToPixelInChart(a.srcProj, d[k], ref);
         if (!v) return false;
+        p[k] = *v;
         qx[k] = v->x, qy[k] = v->y;
     }
     area::QuadVerdict verdict;
@@ -816,8 +818,10 @@ bool facesTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) 
     if (verdict == area::QuadVerdict::Small || verdict == area::QuadVerdict::Thin) return false;
     std::vector<Vec3>& line = s.dirs;
     line.clear();
-    for (int k = 0; k < 4; ++k)
-        if (!traceSideInPlane(a, corner[k], d[k], corner[(k + 1) & 3], d[(k + 1) & 3], dstChart, ref, 0, line)) return false;
+    for (int k = 0; k < 4; ++k) {
+        const int j = (k + 1) & 3;
+        if (!traceSideInPlane(a, corner[k], d[k], p[k], corner[j], d[j], p[j], dstChart, ref, 0, line)) return false;
+    }
     const int nc = a.src.channels;
     double acc[kMaxChannels + 1] = {0, 0, 0, 0, 0};
     float lo[kMaxChannels], hi[kMaxChannels];
@@ -908,7 +912,6 @@ struct AreaBuffers {
     double lx[5][4 * kTile + 1], ly[5][4 * kTile + 1], lz[5][4 * kTile + 1];
     std::uint8_t lv[5][4 * kTile + 1];
     std::uint8_t stretched[kTile];
-    std::uint8_t quadKnown[kTile];  // its corners all on the source, in one chart (pex, pey known)
     double sxp[kAreaBatch], syp[kAreaBatch];  // sub-samples' destination positions (ownAxisPoints)
     double pex[kTile], pey[kTile];  // the footprint's extent in source pixels (0: not known, −1: across charts)
     int sx[kTile], sy[kTile];       // the source texel under the centre
@@ -1186,7 +1189,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
         bool anyStretched = false;
         for (int i = 0; i < count; ++i) {
             const int x = tx0 + i;
-            b.quadKnown[i] = 0;
+            b.pex[i] = 0;  // known only for ordinary texels (below)
             if (b.way[top][i] != Way::None) {
                 b.nx[i] = b.ny[i] = -2;  // integrated over its quad above
                 b.stretched[i] = 0;
@@ -1213,7 +1216,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     const double qy[4] = {b.cpy[top][i], b.cpy[top][i + 1], b.cpy[bot][i], b.cpy[bot][i + 1]};
                     const Chart ch[4] = {b.cch[top][i], b.cch[top][i + 1], b.cch[bot][i], b.cch[bot][i + 1]};
                     double pex, pey;
-                    if (pixelExtents(srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey, b.quadKnown[i] = 1;
+                    if (pixelExtents(srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey;
                     else b.pex[i] = -1;
                 }
                 b.sx[i] = sx;
@@ -1287,9 +1290,11 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 ++i;
                 continue;
             }
-            // An equal-area destination's stretched footprint: sub-samples along its own axes.
+            // An equal-area destination's stretched footprint, its corners on the source in one
+            // chart (pex known): sub-samples along its own axes. Grids of up to 2 × 2 already
+            // read bicubic and stay.
             int own = 0;
-            if (b.quadKnown[i] && uniform > 0 && nx * ny > 4) {
+            if (b.pex[i] > 0 && uniform > 0 && nx * ny > 4) {
                 // Corners unwrapped near the first (a latlong's seam may cut the tile's frame here).
                 const auto near = [&](double v) { return wrap ? area::unwrapNear(v, b.ux[top][i], a.wrapW) : v; };
                 const double a00x = b.ux[top][i], a10x = near(b.ux[top][i + 1]), a01x = near(b.ux[bot][i]),
