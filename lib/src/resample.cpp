@@ -643,6 +643,26 @@ inline std::optional<Vec2> polyPoint(const AreaContext& a, const Vec2& q, const 
     return p;
 }
 
+// A closed polygon's twice signed area (the shoelace formula) and its bounding box.
+struct PolygonBox {
+    double area2 = 0, lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300;
+};
+inline PolygonBox polygonBox(const std::vector<double>& x, const std::vector<double>& y) {
+    PolygonBox g;
+    for (size_t k = 0, m = x.size(); k < m; ++k) {
+        const size_t j = (k + 1) % m;
+        g.area2 += x[k] * y[j] - x[j] * y[k];
+        g.lo = std::min(g.lo, x[k]), g.hi = std::max(g.hi, x[k]);
+        g.bo = std::min(g.bo, y[k]), g.to = std::max(g.to, y[k]);
+    }
+    return g;
+}
+// The source's integrals round the closed polygon (x, y) over table t (quadIntegral's, on
+// more sides), added to acc.
+inline void polygonIntegral(const area::QuadTable& t, const std::vector<double>& x, const std::vector<double>& y, double* acc) {
+    for (size_t k = 0, m = x.size(); k < m; ++k) area::edgeIntegral(t, x[k], y[k], x[(k + 1) % m], y[(k + 1) % m], acc);
+}
+
 // Appends side A → B's points (A included, B not) to s; false when a point is off the maps, in
 // another chart, or the polyline grows past kPolyMaxPoints.
 bool traceSide(const AreaContext& a, const Vec2& A, const Vec2& pA, const Vec2& B, const Vec2& pB, const Chart& dstChart,
@@ -714,26 +734,16 @@ bool polyTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) {
     } else if (turn != 0) {
         return false;
     }
-    const int m = int(s.x.size());
-    double area2 = 0, lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300;
-    for (int k = 0; k < m; ++k) {
-        const int j = (k + 1) % m;
-        area2 += s.x[size_t(k)] * s.y[size_t(j)] - s.x[size_t(j)] * s.y[size_t(k)];
-        lo = std::min(lo, s.x[size_t(k)]), hi = std::max(hi, s.x[size_t(k)]);
-        bo = std::min(bo, s.y[size_t(k)]), to = std::max(to, s.y[size_t(k)]);
-    }
+    const PolygonBox g = polygonBox(s.x, s.y);
     // At least one source pixel of area (a degenerate or folded trace has about none).
-    if (!(std::abs(area2) >= 2.0)) return false;
+    if (!(std::abs(g.area2) >= 2.0)) return false;
     int x0, x1, y0, y1;
-    quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
-    if (double(x1 - x0) * (y1 - y0) > 64.0 * std::abs(area2) + 65536.0) return false;  // a runaway trace
+    quadWindow(a, g.lo, g.hi, g.bo, g.to, x0, x1, y0, y1);
+    if (double(x1 - x0) * (y1 - y0) > 64.0 * std::abs(g.area2) + 65536.0) return false;  // a runaway trace
     area::buildTable(s.table, a.src, a.omega, x0, x1, y0, y1, a.wrapW > 0);
     double acc[kMaxChannels + 1] = {0, 0, 0, 0, 0};
-    for (int k = 0; k < m; ++k) {
-        const int j = (k + 1) % m;
-        area::edgeIntegral(s.table, s.x[size_t(k)], s.y[size_t(k)], s.x[size_t(j)], s.y[size_t(j)], acc);
-    }
-    return quadMean(a, s.table, acc, area2 > 0 ? 1.0 : -1.0, out);
+    polygonIntegral(s.table, s.x, s.y, acc);
+    return quadMean(a, s.table, acc, g.area2 > 0 ? 1.0 : -1.0, out);
 }
 
 // ---- Footprints across a cube's edges. A texel whose corners lie on different faces of a cube
@@ -843,20 +853,16 @@ bool facesTexel(const AreaContext& a, int x, int y, PolyScratch& s, float* out) 
         if (s.x.size() < line.size()) continue;
         const double box[4] = {double(ch.x0), double(ch.x1), double(ch.y0), double(ch.y1)};
         clipToBox(s.x, s.y, box, s.tx, s.ty);
-        const size_t m = s.x.size();
-        if (m < 3) continue;
-        double area2 = 0;
-        for (size_t k = 0; k < m; ++k) area2 += s.x[k] * s.y[(k + 1) % m] - s.x[(k + 1) % m] * s.y[k];
-        const auto [xl, xh] = std::minmax_element(s.x.begin(), s.x.end());
-        const auto [yl, yh] = std::minmax_element(s.y.begin(), s.y.end());
+        if (s.x.size() < 3) continue;
+        const PolygonBox g = polygonBox(s.x, s.y);
         int x0, x1, y0, y1;
-        quadWindow(a, *xl, *xh, *yl, *yh, x0, x1, y0, y1);
+        quadWindow(a, g.lo, g.hi, g.bo, g.to, x0, x1, y0, y1);
         x0 = std::max(x0, ch.x0), x1 = std::min(x1, ch.x1), y0 = std::max(y0, ch.y0), y1 = std::min(y1, ch.y1);
-        if (!(area2 != 0) || x1 <= x0 || y1 <= y0) continue;  // a piece of no area on the square's side
+        if (!(g.area2 != 0) || x1 <= x0 || y1 <= y0) continue;  // a piece of no area on the square's side
         area::buildTable(s.table, a.src, a.omega, x0, x1, y0, y1, false);
         double part[kMaxChannels + 1] = {0, 0, 0, 0, 0};
-        for (size_t k = 0; k < m; ++k) area::edgeIntegral(s.table, s.x[k], s.y[k], s.x[(k + 1) % m], s.y[(k + 1) % m], part);
-        const double sign = area2 > 0 ? 1.0 : -1.0;
+        polygonIntegral(s.table, s.x, s.y, part);
+        const double sign = g.area2 > 0 ? 1.0 : -1.0;
         for (int c = 0; c <= nc; ++c) acc[c] += sign * part[c];
         for (int c = 0; c < nc; ++c) lo[c] = std::min(lo[c], s.table.lo[c]), hi[c] = std::max(hi[c], s.table.hi[c]);
     }
@@ -914,7 +920,9 @@ struct AreaBuffers {
     std::uint8_t stretched[kTile];
     double sxp[kAreaBatch], syp[kAreaBatch];  // sub-samples' destination positions (ownAxisPoints)
     double pex[kTile], pey[kTile];  // the footprint's extent in source pixels (0: not known, −1: across charts)
+    double ex[kTile], ey[kTile];    // its angular extent along the destination's x and y
     int sx[kTile], sy[kTile];       // the source texel under the centre
+    double stex[kTile];             // and that texel's size (sourceTexelSize)
 };
 
 // Sub-samples along the footprint's own axes. J (columns: the source-pixel steps of one
@@ -972,87 +980,77 @@ inline double sq3(double ax, double ay, double az, double bx, double by, double 
 // texelAngularExtent's chord → angle, applied to the largest squared chord (it is monotonic).
 inline double angleOfSquaredChord(double c2) { return chordToAngle(std::sqrt(c2)); }
 
-// Angle between unit vectors from their chord, as texelAngularExtent computes it.
-inline double chordAngle(double ax, double ay, double az, double bx, double by, double bz) {
-    return chordToAngle(std::sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by) + (az - bz) * (az - bz)));
+// The tile fastAreaTile works on: its first texel, its texels per row and its rows.
+struct Tile {
+    int x0, y0, count, rows;
+};
+
+// The n directions in b.dx, b.dy, b.dz rotated into the source's frame and mapped to its pixels.
+inline void toSource(const AreaContext& a, AreaBuffers& b, int n, double* px, double* py, std::uint8_t* flags) {
+    if (!a.identity) {
+        const Mat3& m = a.R;
+        for (int i = 0; i < n; ++i) {
+            const double x = b.dx[i], y = b.dy[i], z = b.dz[i];
+            b.dx[i] = m[0][0] * x + m[1][0] * y + m[2][0] * z;
+            b.dy[i] = m[0][1] * x + m[1][1] * y + m[2][1] * z;
+            b.dz[i] = m[0][2] * x + m[1][2] * y + m[2][2] * z;
+        }
+    }
+    a.srcProj.dirsToPixels(n, b.dx, b.dy, b.dz, px, py, flags);
+}
+// n destination positions (x0 + k·step, y) into the source: their validity on the destination in
+// valid, their source positions and dirsToPixels flags.
+inline void mapRow(const AreaContext& a, AreaBuffers& b, double x0, double step, double y, int n, double* px, double* py,
+                   std::uint8_t* flags, std::uint8_t* valid) {
+    a.dstProj.rowToDirs(x0, step, y, n, b.dx, b.dy, b.dz, valid);
+    toSource(a, b, n, px, py, flags);
 }
 
-// One destination tile with the area filter; every texel of the tile is written (0 off the map).
-template <int NC>
-void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int tx1, int ty0, int ty1, size_t& clamped,
-                  size_t& empty) {
-    const Image& src = a.src;
-    const Projection& srcProj = a.srcProj;
-    const Projection& dstProj = a.dstProj;
-    const Mat3* R = a.identity ? nullptr : &a.R;
-    const int count = tx1 - tx0, nc = src.channels;
-    const int outNc = dst.channels;
-    const double uniform = uniformDensity(dstProj);
-    const bool full = srcProj.chartsAreFull();
-    const auto zero = [outNc](float* out) {
-        for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
-    };
-    const bool offMapSkip = std::min(dstProj.width(), dstProj.height()) >= 64 && a.maxSub <= 64;
-    const auto rotate = [&](int n) {
-        if (!R) return;
-        const Mat3& m = *R;
-        for (int i = 0; i < n; ++i) {
-            const double x = b.dx[i], yy = b.dy[i], z = b.dz[i];
-            b.dx[i] = m[0][0] * x + m[1][0] * yy + m[2][0] * z;
-            b.dy[i] = m[0][1] * x + m[1][1] * yy + m[2][1] * z;
-            b.dz[i] = m[0][2] * x + m[1][2] * yy + m[2][2] * z;
-        }
-    };
-    // One row of corners (count + 1) into slot r: directions, then their source positions.
-    const auto cornerRow = [&](int r, int y) {
-        dstProj.rowToDirs(tx0, 1.0, y, count + 1, b.cx[r], b.cy[r], b.cz[r], b.cv[r]);
-        std::copy_n(b.cx[r], count + 1, b.dx);
-        std::copy_n(b.cy[r], count + 1, b.dy);
-        std::copy_n(b.cz[r], count + 1, b.dz);
-        rotate(count + 1);
-        srcProj.dirsToPixels(count + 1, b.dx, b.dy, b.dz, b.cpx[r], b.cpy[r], b.cfl[r]);
-        for (int i = 0; i <= count; ++i)
-            if (b.cv[r][i] && b.cfl[r][i]) b.cch[r][i] = a.oneChart ? a.whole : srcProj.chartAt(Vec2(b.cpx[r][i], b.cpy[r][i]));
-    };
-    const int rows = ty1 - ty0;
-    for (int r = 0; r <= rows; ++r) cornerRow(r, ty0 + r);
-    // The centres' source positions (the source's resolution there, the quads' bend).
-    for (int r = 0; r < rows; ++r) {
-        dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r + 0.5, count, b.dx, b.dy, b.dz, b.gvl[r]);
-        rotate(count);
-        srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.gpx[r], b.gpy[r], b.gfl[r]);
+// The tile's corners (directions, source positions, charts, and x in one frame: a latlong's
+// corners moved by whole widths near the first) and its texels' centres (source positions: the
+// source's resolution there, the quads' bend).
+void tileCorners(const AreaContext& a, AreaBuffers& b, const Tile& t) {
+    for (int r = 0; r <= t.rows; ++r) {
+        a.dstProj.rowToDirs(t.x0, 1.0, t.y0 + r, t.count + 1, b.cx[r], b.cy[r], b.cz[r], b.cv[r]);
+        std::copy_n(b.cx[r], t.count + 1, b.dx);
+        std::copy_n(b.cy[r], t.count + 1, b.dy);
+        std::copy_n(b.cz[r], t.count + 1, b.dz);
+        toSource(a, b, t.count + 1, b.cpx[r], b.cpy[r], b.cfl[r]);
+        for (int i = 0; i <= t.count; ++i)
+            if (b.cv[r][i] && b.cfl[r][i]) b.cch[r][i] = a.oneChart ? a.whole : a.srcProj.chartAt(Vec2(b.cpx[r][i], b.cpy[r][i]));
     }
-    // The footprint quads: which texels, the window of source pixels under them all, the table,
-    // the edges' integrals (each shared by the two texels on either side), the means.
-    const bool wrap = a.wrapW > 0;
+    for (int r = 0; r < t.rows; ++r) mapRow(a, b, t.x0 + 0.5, 1.0, t.y0 + r + 0.5, t.count, b.gpx[r], b.gpy[r], b.gfl[r], b.gvl[r]);
     double ref = 0;
     bool haveRef = false;
-    for (int r = 0; r <= rows; ++r)
-        for (int i = 0; i <= count; ++i) {
-            // One frame for the tile: a latlong's corners moved by whole widths near the first.
+    for (int r = 0; r <= t.rows; ++r)
+        for (int i = 0; i <= t.count; ++i) {
             double x = b.cpx[r][i];
-            if (wrap && b.cv[r][i] && b.cfl[r][i]) {
+            if (a.wrapW > 0 && b.cv[r][i] && b.cfl[r][i]) {
                 if (!haveRef) ref = x, haveRef = true;
                 x = area::unwrapNear(x, ref, a.wrapW);
             }
             b.ux[r][i] = x;
         }
-    // First the quads of the texels' corners (0: none, or not a fair stand-in); the sides'
-    // midpoints are mapped only for the rows that hold a quad (their sides must be straight): a
-    // tile of footprints under 3 source texels (most of a sphere map 2048² from a latlong 4096)
-    // needs none.
+}
+
+// Texel (r, i)'s corner quad (footprintQuad: qx, qy unwrapped; px its corners in the grid's order).
+inline double texelQuad(const AreaContext& a, const AreaBuffers& b, int r, int i, double px[4], double qx[4], double qy[4],
+                        area::QuadVerdict* verdict) {
+    px[0] = b.ux[r][i], px[1] = b.ux[r][i + 1], px[2] = b.ux[r + 1][i], px[3] = b.ux[r + 1][i + 1];
+    const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
+    const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
+    const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
+    return footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : a.srcProj.chartAt(c), qx, qy, verdict);
+}
+
+// Each texel's way (b.way): its corners' quad where that is a fair stand-in and its sides are
+// straight, else a traced polyline or the faces' pieces where those apply, else sub-samples.
+// The sides' midpoints are mapped only for the rows that hold a quad: a tile of footprints under
+// 3 source texels (most of a sphere map 2048² from a latlong 4096) needs none.
+void chooseWays(const AreaContext& a, AreaBuffers& b, const Tile& t) {
     bool midRow[kTile + 1] = {};
-    // Texel (r, i)'s corner quad (footprintQuad: qx, qy unwrapped; px its corners in the grid's
-    // order), both passes the same numbers.
-    const auto texelQuad = [&](int r, int i, double px[4], double qx[4], double qy[4], area::QuadVerdict* verdict) {
-        px[0] = b.ux[r][i], px[1] = b.ux[r][i + 1], px[2] = b.ux[r + 1][i], px[3] = b.ux[r + 1][i + 1];
-        const double py[4] = {b.cpy[r][i], b.cpy[r][i + 1], b.cpy[r + 1][i], b.cpy[r + 1][i + 1]};
-        const Chart ch[4] = {b.cch[r][i], b.cch[r][i + 1], b.cch[r + 1][i], b.cch[r + 1][i + 1]};
-        const Vec2 c(b.gpx[r][i], b.gpy[r][i]);
-        return footprintQuad(a, px, py, ch, c.x, c.y, a.oneChart ? a.whole : srcProj.chartAt(c), qx, qy, verdict);
-    };
-    for (int r = 0; r < rows; ++r)
-        for (int i = 0; i < count; ++i) {
+    for (int r = 0; r < t.rows; ++r)
+        for (int i = 0; i < t.count; ++i) {
             b.way[r][i] = Way::None;
             b.qarea[r][i] = 0;
             if (!(b.gvl[r][i] && b.gfl[r][i] && b.cv[r][i] && b.cv[r][i + 1] && b.cv[r + 1][i] && b.cv[r + 1][i + 1] &&
@@ -1060,7 +1058,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 continue;
             double px[4], qx[4], qy[4];
             area::QuadVerdict verdict;
-            const double ar = texelQuad(r, i, px, qx, qy, &verdict);
+            const double ar = texelQuad(a, b, r, i, px, qx, qy, &verdict);
             if (ar != 0) {
                 b.qarea[r][i] = ar;
                 midRow[r] = midRow[r + 1] = true;
@@ -1072,24 +1070,17 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             }
         }
     // The sides' midpoints' source positions: along the corner rows, and down the columns.
-    for (int r = 0; r <= rows; ++r) {
-        if (!midRow[r]) continue;
-        dstProj.rowToDirs(tx0 + 0.5, 1.0, ty0 + r, count, b.dx, b.dy, b.dz, b.hmv[r]);
-        rotate(count);
-        srcProj.dirsToPixels(count, b.dx, b.dy, b.dz, b.hmx[r], b.hmy[r], b.hmf[r]);
-    }
-    for (int r = 0; r < rows; ++r) {
-        if (!midRow[r] || !midRow[r + 1]) continue;
-        dstProj.rowToDirs(tx0, 1.0, ty0 + r + 0.5, count + 1, b.dx, b.dy, b.dz, b.vmv[r]);
-        rotate(count + 1);
-        srcProj.dirsToPixels(count + 1, b.dx, b.dy, b.dz, b.vmx[r], b.vmy[r], b.vmf[r]);
-    }
-    for (int r = 0; r < rows; ++r)
-        for (int i = 0; i < count; ++i) {
+    for (int r = 0; r <= t.rows; ++r)
+        if (midRow[r]) mapRow(a, b, t.x0 + 0.5, 1.0, t.y0 + r, t.count, b.hmx[r], b.hmy[r], b.hmf[r], b.hmv[r]);
+    for (int r = 0; r < t.rows; ++r)
+        if (midRow[r] && midRow[r + 1])
+            mapRow(a, b, t.x0, 1.0, t.y0 + r + 0.5, t.count + 1, b.vmx[r], b.vmy[r], b.vmf[r], b.vmv[r]);
+    for (int r = 0; r < t.rows; ++r)
+        for (int i = 0; i < t.count; ++i) {
             const double ar = b.qarea[r][i];
             if (ar == 0) continue;
             double px[4], qx[4], qy[4];
-            texelQuad(r, i, px, qx, qy, nullptr);
+            texelQuad(a, b, r, i, px, qx, qy, nullptr);
             // Its sides straight (00→10, 10→11, 11→01, 01→00), or it is traced.
             const bool on = b.hmv[r][i] && b.hmf[r][i] && b.vmv[r][i + 1] && b.vmf[r][i + 1] && b.hmv[r + 1][i] &&
                             b.hmf[r + 1][i] && b.vmv[r][i] && b.vmf[r][i];
@@ -1106,14 +1097,19 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             b.way[r][i] = own ? (ar > 0 ? Way::OwnQuadPos : Way::OwnQuadNeg) : (ar > 0 ? Way::QuadPos : Way::QuadNeg);
             b.qarea[r][i] = own ? 0 : std::abs(ar);
         }
-    // Per block of kQuadBlock² texels: one table over its quads, unless their window is much
-    // larger than they are (quads spread over a wide region near a latlong's pole): then one per
-    // quad. The edges on a block's border are integrated again with the next block's table (an
-    // open edge's integral depends on the table's origin; a closed quad's does not).
-    const int S = src.channels + 1;
-    for (int br = 0; br < rows; br += kQuadBlock)
-        for (int bi = 0; bi < count; bi += kQuadBlock) {
-            const int r1 = std::min(rows, br + kQuadBlock), i1 = std::min(count, bi + kQuadBlock);
+}
+
+// The texels chosen for quads, polylines and faces, integrated into b.qval (a failure falls back
+// to sub-samples, Way::None). Per block of kQuadBlock² texels: one table over its quads, unless
+// their window is much larger than they are (quads spread over a wide region near a latlong's
+// pole): then one per quad. The edges' integrals are each shared by the two texels on either
+// side; those on a block's border are integrated again with the next block's table (an open
+// edge's integral depends on the table's origin; a closed quad's does not).
+void integrateWays(const AreaContext& a, AreaBuffers& b, const Tile& t) {
+    const int S = a.src.channels + 1;
+    for (int br = 0; br < t.rows; br += kQuadBlock)
+        for (int bi = 0; bi < t.count; bi += kQuadBlock) {
+            const int r1 = std::min(t.rows, br + kQuadBlock), i1 = std::min(t.count, bi + kQuadBlock);
             double lo = 1e300, hi = -1e300, bo = 1e300, to = -1e300, sumArea = 0;
             for (int r = br; r < r1; ++r)
                 for (int i = bi; i < i1; ++i) {
@@ -1131,7 +1127,7 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
             if (sumArea > 0) quadWindow(a, lo, hi, bo, to, x0, x1, y0, y1);
             const bool shared = sumArea > 0 && double(x1 - x0) * (y1 - y0) <= 8.0 * sumArea + 1024.0;
             if (shared) {
-                area::buildTable(b.table, src, a.omega, x0, x1, y0, y1, wrap);
+                area::buildTable(b.table, a.src, a.omega, x0, x1, y0, y1, a.wrapW > 0);
                 for (int r = br; r <= r1; ++r) std::fill_n(b.ehDone[r] + bi, i1 - bi + 1, 0), std::fill_n(b.evDone[r] + bi, i1 - bi + 1, 0);
             }
             // Edge from corner (r, i) to (r2, i2), integrated once into `store` (`done` set).
@@ -1152,8 +1148,8 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     if (way == Way::Poly || way == Way::Faces) {  // traced through the map, or across faces
                         // A cube source's bent footprint is traced in its faces' planes too: its
                         // sides may bend into the next face though its corners do not.
-                        const bool ok = a.oneChart ? polyTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i])
-                                                   : facesTexel(a, tx0 + i, ty0 + r, b.poly, b.qval[r][i]);
+                        const bool ok = a.oneChart ? polyTexel(a, t.x0 + i, t.y0 + r, b.poly, b.qval[r][i])
+                                                   : facesTexel(a, t.x0 + i, t.y0 + r, b.poly, b.qval[r][i]);
                         b.way[r][i] = ok ? Way::Done : Way::None;
                         continue;
                     }
@@ -1180,64 +1176,31 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                     if (!quadMean(a, b.table, acc, sign, b.qval[r][i])) b.way[r][i] = Way::None;
                 }
         }
-    for (int y = ty0; y < ty1; ++y) {
-        const int top = y - ty0, bot = top + 1;
-        std::copy_n(b.gvl[top], count, b.valid);
-        std::copy_n(b.gpx[top], count, b.px);
-        std::copy_n(b.gpy[top], count, b.py);
-        std::copy_n(b.gfl[top], count, b.flags);
-        bool anyStretched = false;
-        for (int i = 0; i < count; ++i) {
-            const int x = tx0 + i;
-            b.pex[i] = 0;  // known only for ordinary texels (below)
-            if (b.way[top][i] != Way::None) {
-                b.nx[i] = b.ny[i] = -2;  // integrated over its quad above
-                b.stretched[i] = 0;
-                continue;
-            }
-            const bool ordinary = b.valid[i] && b.flags[i] != 0 && b.cv[top][i] && b.cv[top][i + 1] && b.cv[bot][i] &&
-                                  b.cv[bot][i + 1];
-            if (ordinary) {
-                const double ex = std::max(chordAngle(b.cx[top][i], b.cy[top][i], b.cz[top][i], b.cx[top][i + 1],
-                                                      b.cy[top][i + 1], b.cz[top][i + 1]),
-                                           chordAngle(b.cx[bot][i], b.cy[bot][i], b.cz[bot][i], b.cx[bot][i + 1],
-                                                      b.cy[bot][i + 1], b.cz[bot][i + 1]));
-                const double ey = std::max(chordAngle(b.cx[top][i], b.cy[top][i], b.cz[top][i], b.cx[bot][i],
-                                                      b.cy[bot][i], b.cz[bot][i]),
-                                           chordAngle(b.cx[top][i + 1], b.cy[top][i + 1], b.cz[top][i + 1],
-                                                      b.cx[bot][i + 1], b.cy[bot][i + 1], b.cz[bot][i + 1]));
-                const int sx = std::clamp(int(b.px[i]), 0, src.width - 1), sy = std::clamp(int(b.py[i]), 0, src.height - 1);
-                const double srcTexel = sourceTexelSize(a, sx, sy);
-                // The footprint's extent in source pixels (0 where its corners are not all on the
-                // source, −1 where they are in different charts).
-                b.pex[i] = b.pey[i] = 0;
-                if (b.cfl[top][i] && b.cfl[top][i + 1] && b.cfl[bot][i] && b.cfl[bot][i + 1]) {
-                    const double qx[4] = {b.cpx[top][i], b.cpx[top][i + 1], b.cpx[bot][i], b.cpx[bot][i + 1]};
-                    const double qy[4] = {b.cpy[top][i], b.cpy[top][i + 1], b.cpy[bot][i], b.cpy[bot][i + 1]};
-                    const Chart ch[4] = {b.cch[top][i], b.cch[top][i + 1], b.cch[bot][i], b.cch[bot][i + 1]};
-                    double pex, pey;
-                    if (pixelExtents(srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey;
-                    else b.pex[i] = -1;
-                }
-                b.sx[i] = sx;
-                b.sy[i] = sy;
-                if (!(ex > 2 * ey || ey > 2 * ex)) {
-                    countsFromExtents(Vec2(ex, ey), srcTexel, a.maxSub, b.nx[i], b.ny[i]);
-                    if (b.pex[i] > 0) raiseToPixelCounts(b.pex[i], b.pey[i], a.maxSub, b.nx[i], b.ny[i]);
-                    else if (b.pex[i] < 0) raiseAcrossCharts(Vec2(ex, ey), srcProj, sx, sy, a.maxSub, b.nx[i], b.ny[i]);
-                    capCounts(b.nx[i], b.ny[i]);
-                    b.stretched[i] = 0;
-                } else {
-                    b.nx[i] = 0;  // counts from the lattice below
-                    b.ny[i] = 0;
-                    b.px[i] = srcTexel;  // kept for it
-                    b.stretched[i] = 1;
-                    anyStretched = true;
-                }
-                continue;
-            }
-            b.stretched[i] = 0;
-            if (!b.valid[i] && !b.cv[top][i] && !b.cv[top][i + 1] && !b.cv[bot][i] && !b.cv[bot][i + 1] && offMapSkip) {
+}
+
+// The sub-sample counts (b.nx, b.ny) of row y's texels left to sub-samples: −2 where the texel
+// was integrated above, −1 where it is off the map. From the corners' angular extents over the
+// source texel's size, raised to the footprint's extent in source pixels; a stretched texel's
+// extents from the quarter-texel lattice; a texel cut by the map's edge or a seam by areaCounts.
+void subSampleCounts(const AreaContext& a, AreaBuffers& b, const Tile& t, int y) {
+    const int top = y - t.y0, bot = top + 1;
+    const bool offMapSkip = std::min(a.dstProj.width(), a.dstProj.height()) >= 64 && a.maxSub <= 64;
+    // The angle between corners (r, i) and (r2, i2), as texelAngularExtent computes it.
+    const auto side = [&](int r, int i, int r2, int i2) {
+        return chordToAngle(std::sqrt(sq3(b.cx[r][i], b.cy[r][i], b.cz[r][i], b.cx[r2][i2], b.cy[r2][i2], b.cz[r2][i2])));
+    };
+    bool anyStretched = false;
+    for (int i = 0; i < t.count; ++i) {
+        b.pex[i] = 0;  // known only for ordinary texels (below)
+        b.stretched[i] = 0;
+        if (b.way[top][i] != Way::None) {
+            b.nx[i] = b.ny[i] = -2;  // integrated over its quad, polyline or faces
+            continue;
+        }
+        const bool ordinary = b.gvl[top][i] && b.gfl[top][i] != 0 && b.cv[top][i] && b.cv[top][i + 1] && b.cv[bot][i] &&
+                              b.cv[bot][i + 1];
+        if (!ordinary) {
+            if (!b.gvl[top][i] && !b.cv[top][i] && !b.cv[top][i + 1] && !b.cv[bot][i] && !b.cv[bot][i + 1] && offMapSkip) {
                 // Off the map at its centre and its four corners: the map's edge may cut into the
                 // texel by its sagitta only (≤ 1/(8r) texel for a disc of radius r ≥ 32 texels; the
                 // cross layouts' unused squares are whole texels), less than the 1/128 texel by
@@ -1246,148 +1209,200 @@ void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int
                 b.nx[i] = b.ny[i] = -1;
                 continue;
             }
-            areaCounts(a, x, y, b.nx[i], b.ny[i]);  // the map's edge, a seam: the scalar counts
+            areaCounts(a, t.x0 + i, y, b.nx[i], b.ny[i]);  // the map's edge, a seam: the scalar counts
+            continue;
         }
-        if (anyStretched) {
-            // Stretched texels: extents from the quarter-texel lattice, as texelAngularExtent
-            // with grid 4 (the lattice's positions are the same numbers).
-            const int m = 4 * count + 1;
-            for (int k = 0; k <= 4; ++k) dstProj.rowToDirs(tx0, 0.25, y + 0.25 * k, m, b.lx[k], b.ly[k], b.lz[k], b.lv[k]);
-            for (int i = 0; i < count; ++i) {
-                if (!b.stretched[i]) continue;
-                bool allValid = true;
-                double hx = 0, hy = 0;
-                for (int k = 0; k <= 4; ++k)
-                    for (int q = 4 * i; q <= 4 * i + 4; ++q) {
-                        allValid &= b.lv[k][q] != 0;
-                        if (q < 4 * i + 4)
-                            hx = std::max(hx, sq3(b.lx[k][q], b.ly[k][q], b.lz[k][q], b.lx[k][q + 1], b.ly[k][q + 1], b.lz[k][q + 1]));
-                        if (k < 4)
-                            hy = std::max(hy, sq3(b.lx[k][q], b.ly[k][q], b.lz[k][q], b.lx[k + 1][q], b.ly[k + 1][q], b.lz[k + 1][q]));
-                    }
-                if (!allValid) {
-                    areaCounts(a, tx0 + i, y, b.nx[i], b.ny[i]);
-                    continue;
+        b.nx[i] = b.ny[i] = 0;  // counts below
+        const double ex = std::max(side(top, i, top, i + 1), side(bot, i, bot, i + 1));
+        const double ey = std::max(side(top, i, bot, i), side(top, i + 1, bot, i + 1));
+        b.sx[i] = std::clamp(int(b.gpx[top][i]), 0, a.src.width - 1);
+        b.sy[i] = std::clamp(int(b.gpy[top][i]), 0, a.src.height - 1);
+        b.stex[i] = sourceTexelSize(a, b.sx[i], b.sy[i]);
+        // The footprint's extent in source pixels (0 where its corners are not all on the
+        // source, −1 where they are in different charts).
+        if (b.cfl[top][i] && b.cfl[top][i + 1] && b.cfl[bot][i] && b.cfl[bot][i + 1]) {
+            const double qx[4] = {b.cpx[top][i], b.cpx[top][i + 1], b.cpx[bot][i], b.cpx[bot][i + 1]};
+            const double qy[4] = {b.cpy[top][i], b.cpy[top][i + 1], b.cpy[bot][i], b.cpy[bot][i + 1]};
+            const Chart ch[4] = {b.cch[top][i], b.cch[top][i + 1], b.cch[bot][i], b.cch[bot][i + 1]};
+            double pex, pey;
+            if (pixelExtents(a.srcProj, qx, qy, ch, pex, pey)) b.pex[i] = pex, b.pey[i] = pey;
+            else b.pex[i] = -1;
+        }
+        if (ex > 2 * ey || ey > 2 * ex) {
+            b.stretched[i] = 1;  // extents from the lattice below
+            anyStretched = true;
+            continue;
+        }
+        b.ex[i] = ex, b.ey[i] = ey;
+    }
+    if (anyStretched) {
+        // Stretched texels: extents from the quarter-texel lattice, as texelAngularExtent with
+        // grid 4 (the lattice's positions are the same numbers).
+        const int m = 4 * t.count + 1;
+        for (int k = 0; k <= 4; ++k) a.dstProj.rowToDirs(t.x0, 0.25, y + 0.25 * k, m, b.lx[k], b.ly[k], b.lz[k], b.lv[k]);
+        for (int i = 0; i < t.count; ++i) {
+            if (!b.stretched[i]) continue;
+            bool allValid = true;
+            double hx = 0, hy = 0;
+            for (int k = 0; k <= 4; ++k)
+                for (int q = 4 * i; q <= 4 * i + 4; ++q) {
+                    allValid &= b.lv[k][q] != 0;
+                    if (q < 4 * i + 4)
+                        hx = std::max(hx, sq3(b.lx[k][q], b.ly[k][q], b.lz[k][q], b.lx[k][q + 1], b.ly[k][q + 1], b.lz[k][q + 1]));
+                    if (k < 4)
+                        hy = std::max(hy, sq3(b.lx[k][q], b.ly[k][q], b.lz[k][q], b.lx[k + 1][q], b.ly[k + 1][q], b.lz[k + 1][q]));
                 }
-                const Vec2 e(4.0 * angleOfSquaredChord(hx), 4.0 * angleOfSquaredChord(hy));
-                countsFromExtents(e, b.px[i], a.maxSub, b.nx[i], b.ny[i]);
-                if (b.pex[i] > 0) raiseToPixelCounts(b.pex[i], b.pey[i], a.maxSub, b.nx[i], b.ny[i]);
-                else if (b.pex[i] < 0) raiseAcrossCharts(e, srcProj, b.sx[i], b.sy[i], a.maxSub, b.nx[i], b.ny[i]);
-                capCounts(b.nx[i], b.ny[i]);
-            }
-        }
-        // Runs of ordinary texels with equal counts: one batch of sub-sample positions each.
-        for (int i = 0; i < count;) {
-            const int nx = b.nx[i], ny = b.ny[i];  // nx·ny ≤ kAreaBatch (capCounts)
-            if (nx == -2) {  // its quad's mean
-                float* out = dst.at(tx0 + i, y);
-                for (int c = 0; c < outNc; ++c) out[c] = b.qval[top][i][c];
-                ++i;
+            if (!allValid) {
+                areaCounts(a, t.x0 + i, y, b.nx[i], b.ny[i]);
                 continue;
             }
-            if (nx < 0) {  // off the map
-                zero(dst.at(tx0 + i, y));
-                ++i;
+            b.ex[i] = 4.0 * angleOfSquaredChord(hx), b.ey[i] = 4.0 * angleOfSquaredChord(hy);
+        }
+    }
+    // The ordinary texels' counts (nx 0 above).
+    for (int i = 0; i < t.count; ++i) {
+        if (b.nx[i] != 0) continue;
+        const Vec2 e(b.ex[i], b.ey[i]);
+        countsFromExtents(e, b.stex[i], a.maxSub, b.nx[i], b.ny[i]);
+        if (b.pex[i] > 0) raiseToPixelCounts(b.pex[i], b.pey[i], a.maxSub, b.nx[i], b.ny[i]);
+        else if (b.pex[i] < 0) raiseAcrossCharts(e, a.srcProj, b.sx[i], b.sy[i], a.maxSub, b.nx[i], b.ny[i]);
+        capCounts(b.nx[i], b.ny[i]);
+    }
+}
+
+// Row y's texels: the integrated ones' values, and the rest from sub-samples in runs of texels
+// with equal counts, each run one batch of positions.
+template <int NC>
+void subSampleRow(Image& dst, const AreaContext& a, AreaBuffers& b, const Tile& t, int y, size_t& clamped, size_t& empty) {
+    const Image& src = a.src;
+    const int top = y - t.y0, bot = top + 1, nc = src.channels, outNc = dst.channels;
+    const double uniform = uniformDensity(a.dstProj);
+    const bool full = a.srcProj.chartsAreFull(), wrap = a.wrapW > 0;
+    const auto zero = [outNc](float* out) {
+        for (int c = 0; c < outNc; ++c) out[c] = 0.0f;
+    };
+    for (int i = 0; i < t.count;) {
+        const int nx = b.nx[i], ny = b.ny[i];  // nx·ny ≤ kAreaBatch (capCounts)
+        if (nx == -2) {  // integrated above
+            float* out = dst.at(t.x0 + i, y);
+            for (int c = 0; c < outNc; ++c) out[c] = b.qval[top][i][c];
+            ++i;
+            continue;
+        }
+        if (nx < 0) {  // off the map
+            zero(dst.at(t.x0 + i, y));
+            ++i;
+            continue;
+        }
+        // An equal-area destination's stretched footprint, its corners on the source in one
+        // chart (pex known): sub-samples along its own axes. Grids of up to 2 × 2 already read
+        // bicubic and stay.
+        int own = 0;
+        if (b.pex[i] > 0 && uniform > 0 && nx * ny > 4) {
+            // Corners unwrapped near the first (a latlong's seam may cut the tile's frame here).
+            const auto near = [&](double v) { return wrap ? area::unwrapNear(v, b.ux[top][i], a.wrapW) : v; };
+            const double a00x = b.ux[top][i], a10x = near(b.ux[top][i + 1]), a01x = near(b.ux[bot][i]),
+                         a11x = near(b.ux[bot][i + 1]);
+            const double a00y = b.cpy[top][i], a10y = b.cpy[top][i + 1], a01y = b.cpy[bot][i], a11y = b.cpy[bot][i + 1];
+            own = ownAxisPoints(t.x0 + i, y, 0.5 * (a10x - a00x + a11x - a01x), 0.5 * (a01x - a00x + a11x - a10x),
+                                0.5 * (a10y - a00y + a11y - a01y), 0.5 * (a01y - a00y + a11y - a10y), a.maxSub, b.sxp,
+                                b.syp, b.w, nx * ny);
+        }
+        int run = 1;
+        if (!own)
+            while (i + run < t.count && b.nx[i + run] == nx && b.ny[i + run] == ny && (run + 1) * nx * ny <= kAreaBatch) ++run;
+        const int perRow = own ? own : run * nx, n = own ? own : perRow * ny;
+        const bool densities = nx * ny > 1 && !(uniform > 0);
+        if (own) {
+            for (int k = 0; k < own; ++k) {
+                const auto d = a.dstProj.pixelToDir(Vec2(b.sxp[k], b.syp[k]));
+                b.valid[k] = d.has_value();
+                const Vec3 v = d ? *d : Vec3(0, 0, 1);
+                b.dx[k] = v.x, b.dy[k] = v.y, b.dz[k] = v.z;
+            }
+        } else {
+            for (int j = 0; j < ny; ++j) {
+                a.dstProj.rowToDirs(t.x0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.dx + j * perRow,
+                                    b.dy + j * perRow, b.dz + j * perRow, b.valid + j * perRow);
+                if (densities)
+                    a.dstProj.rowDensities(t.x0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.w + j * perRow);
+            }
+        }
+        toSource(a, b, n, b.px, b.py, b.flags);
+        const bool cubic = own || (nx <= 2 && ny <= 2);
+        const int nxL = own ? own : nx, nyL = own ? 1 : ny;
+        for (int k = 0; k < run; ++k) {
+            double acc[kMaxChannels] = {0, 0, 0, 0};
+            simd::D4 acc4;  // the reads in four lanes (NC 3, 4)
+            double wSum = 0, wCovered = 0;
+            float v[kMaxChannels];
+            for (int j = 0; j < nyL; ++j) {
+                for (int s = 0; s < nxL; ++s) {
+                    const int idx = j * perRow + k * nxL + s;
+                    if (!b.valid[idx]) continue;
+                    // On the map (valid), an equal-area destination's density is its constant
+                    // (times the piece's length along its own axes).
+                    const double w = own ? b.w[idx] : nx * ny == 1 ? 1.0 : uniform > 0 ? uniform : b.w[idx];
+                    if (w <= 0) continue;
+                    wSum += w;
+                    const std::uint8_t flag = b.flags[idx];
+                    if (flag == 0) continue;
+                    const Vec2 p(b.px[idx], b.py[idx]);
+                    if constexpr (NC == 3 || NC == 4) {
+                        simd::F4 r;
+                        bool cl = false;
+                        if (flag == 2 && (cubic ? bicubicDirect<NC>(src, a.srcProj, a.oneChart, a.whole, full, p.x, p.y, r, cl)
+                                                : bilinearDirect<NC>(src, p.x, p.y, r))) {
+                            simd::addScaled(acc4, w, r);
+                            clamped += cl;
+                            wCovered += w;
+                            continue;
+                        }
+                    }
+                    if (cubic) {
+                        clamped += sampleBicubic(src, a.srcProj, p, v);
+                    } else if (flag == 2) {
+                        bilinearInterior(src, p.x, p.y, v);
+                    } else {
+                        sampleBilinear(src, a.srcProj, p, v);
+                    }
+                    for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
+                    wCovered += w;
+                }
+            }
+            if constexpr (NC == 3 || NC == 4) {
+                double l4[4];
+                simd::store4(l4, acc4);
+                for (int c = 0; c < NC; ++c) acc[c] += l4[c];
+            }
+            float* out = dst.at(t.x0 + i + k, y);
+            if (wSum <= 0) {
+                zero(out);
                 continue;
             }
-            // An equal-area destination's stretched footprint, its corners on the source in one
-            // chart (pex known): sub-samples along its own axes. Grids of up to 2 × 2 already
-            // read bicubic and stay.
-            int own = 0;
-            if (b.pex[i] > 0 && uniform > 0 && nx * ny > 4) {
-                // Corners unwrapped near the first (a latlong's seam may cut the tile's frame here).
-                const auto near = [&](double v) { return wrap ? area::unwrapNear(v, b.ux[top][i], a.wrapW) : v; };
-                const double a00x = b.ux[top][i], a10x = near(b.ux[top][i + 1]), a01x = near(b.ux[bot][i]),
-                             a11x = near(b.ux[bot][i + 1]);
-                const double a00y = b.cpy[top][i], a10y = b.cpy[top][i + 1], a01y = b.cpy[bot][i], a11y = b.cpy[bot][i + 1];
-                own = ownAxisPoints(tx0 + i, y, 0.5 * (a10x - a00x + a11x - a01x), 0.5 * (a01x - a00x + a11x - a10x),
-                                    0.5 * (a10y - a00y + a11y - a01y), 0.5 * (a01y - a00y + a11y - a10y), a.maxSub, b.sxp,
-                                    b.syp, b.w, nx * ny);
+            if (wCovered <= 0) {
+                zero(out);
+                ++empty;
+                continue;
             }
-            int run = 1;
-            if (!own)
-                while (i + run < count && b.nx[i + run] == nx && b.ny[i + run] == ny && (run + 1) * nx * ny <= kAreaBatch) ++run;
-            const int perRow = own ? own : run * nx, n = own ? own : perRow * ny;
-            const bool densities = nx * ny > 1 && !(uniform > 0);
-            if (own) {
-                for (int k = 0; k < own; ++k) {
-                    const auto d = dstProj.pixelToDir(Vec2(b.sxp[k], b.syp[k]));
-                    b.valid[k] = d.has_value();
-                    const Vec3 v = d ? *d : Vec3(0, 0, 1);
-                    b.dx[k] = v.x, b.dy[k] = v.y, b.dz[k] = v.z;
-                }
-            } else {
-                for (int j = 0; j < ny; ++j) {
-                    dstProj.rowToDirs(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.dx + j * perRow,
-                                      b.dy + j * perRow, b.dz + j * perRow, b.valid + j * perRow);
-                    if (densities)
-                        dstProj.rowDensities(tx0 + i + 0.5 / nx, 1.0 / nx, y + (j + 0.5) / ny, perRow, b.w + j * perRow);
-                }
-            }
-            rotate(n);
-            srcProj.dirsToPixels(n, b.dx, b.dy, b.dz, b.px, b.py, b.flags);
-            const bool cubic = own || (nx <= 2 && ny <= 2);
-            const int nxL = own ? own : nx, nyL = own ? 1 : ny;
-            for (int k = 0; k < run; ++k) {
-                const int x = tx0 + i + k;
-                double acc[kMaxChannels] = {0, 0, 0, 0};
-                simd::D4 acc4;  // the reads in four lanes (NC 3, 4)
-                double wSum = 0, wCovered = 0;
-                float v[kMaxChannels];
-                for (int j = 0; j < nyL; ++j) {
-                    for (int s = 0; s < nxL; ++s) {
-                        const int idx = j * perRow + k * nxL + s;
-                        if (!b.valid[idx]) continue;
-                        // On the map (valid), an equal-area destination's density is its constant
-                        // (times the piece's length along its own axes).
-                        const double w = own ? b.w[idx] : nx * ny == 1 ? 1.0 : uniform > 0 ? uniform : b.w[idx];
-                        if (w <= 0) continue;
-                        wSum += w;
-                        const std::uint8_t flag = b.flags[idx];
-                        if (flag == 0) continue;
-                        const Vec2 p(b.px[idx], b.py[idx]);
-                        if constexpr (NC == 3 || NC == 4) {
-                            simd::F4 r;
-                            bool cl = false;
-                            if (flag == 2 && (cubic ? bicubicDirect<NC>(src, srcProj, a.oneChart, a.whole, full, p.x, p.y, r, cl)
-                                                    : bilinearDirect<NC>(src, p.x, p.y, r))) {
-                                simd::addScaled(acc4, w, r);
-                                clamped += cl;
-                                wCovered += w;
-                                continue;
-                            }
-                        }
-                        if (cubic) {
-                            clamped += sampleBicubic(src, srcProj, p, v);
-                        } else if (flag == 2) {
-                            bilinearInterior(src, p.x, p.y, v);
-                        } else {
-                            sampleBilinear(src, srcProj, p, v);
-                        }
-                        for (int c = 0; c < nc; ++c) acc[c] += w * v[c];
-                        wCovered += w;
-                    }
-                }
-                if constexpr (NC == 3 || NC == 4) {
-                    double l4[4];
-                    simd::store4(l4, acc4);
-                    for (int c = 0; c < NC; ++c) acc[c] += l4[c];
-                }
-                float* out = dst.at(x, y);
-                if (wSum <= 0) {
-                    zero(out);
-                    continue;
-                }
-                if (wCovered <= 0) {
-                    zero(out);
-                    ++empty;
-                    continue;
-                }
-                for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
-                if (a.addAlpha) out[3] = float(wCovered / wSum);
-            }
-            i += run;
+            for (int c = 0; c < nc; ++c) out[c] = float(acc[c] / wCovered);
+            if (a.addAlpha) out[3] = float(wCovered / wSum);
         }
+        i += run;
+    }
+}
+
+// One destination tile with the area filter; every texel of the tile is written (0 off the map).
+template <int NC>
+void fastAreaTile(Image& dst, const AreaContext& a, AreaBuffers& b, int tx0, int tx1, int ty0, int ty1, size_t& clamped,
+                  size_t& empty) {
+    const Tile t{tx0, ty0, tx1 - tx0, ty1 - ty0};
+    tileCorners(a, b, t);
+    chooseWays(a, b, t);
+    integrateWays(a, b, t);
+    for (int y = ty0; y < ty1; ++y) {
+        subSampleCounts(a, b, t, y);
+        subSampleRow<NC>(dst, a, b, t, y, clamped, empty);
     }
 }
 
