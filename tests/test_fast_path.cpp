@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../lib/src/fast_kernels.h"
+#include "../lib/src/projection_impl.h"
 #include "sphmap/analytic.h"
 #include "sphmap/metrics.h"
 #include "sphmap/resample.h"
@@ -471,6 +472,41 @@ TEST(FastPath, AreaAgreesWithABruteForceReference) {
                 }
     }
     std::printf("area vs brute force: worst rel RMSE %.3g, alpha %.3g\n", worstAll, worstAlpha);
+}
+
+// The area filter's tables of source texel sizes against texelLongerSide, which they stand
+// for: a cube's one-face table at every texel of every face of each cube layout (faces of an
+// even and an odd size), and a latlong's closed form per row at every texel. The table rests on
+// the faces' cells holding the same grid of texels up to a rotation or flip; a face whose cell
+// held its texels differently (or an inward step taken in the wrong grid) gives differences of
+// order 10 %. Bound 1e-12 relative: the same corners reached by other arithmetic (measured
+// 3.6e-15).
+TEST(FastPath, TexelSizeTablesMatchTheTexels) {
+    double worst = 0;
+    for (Layout l : {Layout::CubeStrip, Layout::CrossH, Layout::CrossV})
+        for (int n : {16, 17}) {
+            auto p = makeN(l, n);
+            const std::vector<double> face = faceLongerSides(*p, 2);
+            ASSERT_EQ(face.size(), size_t(n) * size_t(n));
+            for (int y = 0; y < p->height(); ++y)
+                for (int x = 0; x < p->width(); ++x) {
+                    if (!p->texelValid(x, y)) continue;
+                    const double want = texelLongerSide(*p, x, y), got = face[size_t(y % n) * size_t(n) + size_t(x % n)];
+                    ASSERT_GT(want, 0);
+                    const double rel = std::abs(got - want) / want;
+                    worst = std::max(worst, rel);
+                    ASSERT_LT(rel, 1e-12) << layoutName(l) << " " << n << " texel " << x << "," << y;
+                }
+        }
+    auto ll = makeN(Layout::LatLong, 37);
+    const std::vector<double> rows = latlongLongerSides(*ll);
+    for (int y = 0; y < ll->height(); ++y)
+        for (int x = 0; x < ll->width(); ++x) {
+            const double want = texelLongerSide(*ll, x, y), rel = std::abs(rows[size_t(y)] - want) / want;
+            worst = std::max(worst, rel);
+            ASSERT_LT(rel, 1e-12) << "latlong texel " << x << "," << y;
+        }
+    std::printf("texel size tables: worst relative difference %.3g\n", worst);
 }
 
 // The reused-destination form writes every texel (the fast path skips the initial fill).

@@ -8,6 +8,7 @@
 #include "fast_kernels.h"
 #include "projection_impl.h"
 #include "sphere_math.h"
+#include "sphmap/parallel.h"
 
 namespace sphmap {
 
@@ -266,6 +267,30 @@ std::vector<double> latlongLongerSides(const Projection& proj) {
         side[size_t(y)] = std::max(chordToAngle(2.0 * cosMax * std::sin(kPi / w)), chordToAngle(2.0 * std::sin(kPi / (2.0 * h))));
     }
     return side;
+}
+
+glm::ivec2 inwardTexel(const Projection& proj, int x, int y) {
+    const Chart c = proj.chartAt(Vec2(x + 0.5, y + 0.5));
+    if (x + 1 >= c.x1 && x - 1 >= c.x0) --x;
+    if (y + 1 >= c.y1 && y - 1 >= c.y0) --y;
+    return {x, y};
+}
+
+double texelLongerSide(const Projection& proj, int x, int y) {
+    const glm::ivec2 t = inwardTexel(proj, x, y);
+    const Vec2 e = texelAngularExtent(proj, t.x, t.y, 1);
+    return std::max(e.x, e.y);
+}
+
+std::vector<double> faceLongerSides(const Projection& proj, int threads) {
+    const Chart c = proj.chartAt(Vec2(0.5, 0.5));
+    const int n = c.x1 - c.x0;
+    std::vector<double> sides(size_t(n) * size_t(n));
+    parallelFor(n, 8, threads, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y)
+            for (int x = 0; x < n; ++x) sides[size_t(y) * size_t(n) + size_t(x)] = texelLongerSide(proj, c.x0 + x, c.y0 + y);
+    });
+    return sides;
 }
 
 Vec3 safeNormalizeScaled(const Vec3& v) {

@@ -35,6 +35,19 @@ double uniformDensity(const Projection& proj);
 /// texelAngularExtent(proj, x, y, 1), the same for every texel of a row), in closed form.
 std::vector<double> latlongLongerSides(const Projection& proj);
 
+/// The texel one step inwards where (x, y) is on its chart's last column or row (a cube's face
+/// cell), else (x, y): there a texel's far corners lie on the next chart (a cube strip's next
+/// face), and its extent would be the angle between the faces rather than the texel's size.
+glm::ivec2 inwardTexel(const Projection& proj, int x, int y);
+/// A texel's longer angular side: the larger of texelAngularExtent(proj, t, 1)'s two at
+/// t = inwardTexel(proj, x, y).
+double texelLongerSide(const Projection& proj, int x, int y);
+/// A cube layout's texelLongerSide over one face (n × n, row-major), the first face's in its
+/// cell's texel grid: every face's cell holds the same grid of texels up to a rotation or flip,
+/// which leaves the longer side unchanged (and inwardTexel steps off the cell's last column and
+/// row either way), so entry (x mod n, y mod n) stands for texel (x, y) of any face.
+std::vector<double> faceLongerSides(const Projection& proj, int threads);
+
 /// Area of the part of rectangle [x0,x1]×[y0,y1] inside the disc of radius r at the origin.
 double rectDiscArea(double x0, double x1, double y0, double y1, double r);
 

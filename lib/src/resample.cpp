@@ -370,8 +370,11 @@ struct AreaContext {
     double wrapW;
     bool oneChart;  // the source is one chart (not a cube): every position's chart is `whole`
     Chart whole;
-    // A latlong source's texel size per row in closed form (latlongLongerSides); null otherwise.
+    // The source's texel sizes (sourceTexelSize) where they are tabulated: a latlong's per row
+    // in closed form (latlongLongerSides), a cube's per texel of one face (faceLongerSides).
     const std::vector<double>* rowSides;
+    const std::vector<double>* faceSides;
+    int face;  // a cube source's face size (faceSides's side)
     std::optional<Vec2> lookup(const Vec3& d) const { return inSource(identity ? d : R * d); }
     // The source position of a direction already in the source's frame. A position outside the
     // source image has no data (a mirror ball partly out of the photo): never read the clamped
@@ -383,21 +386,14 @@ struct AreaContext {
     }
 };
 
-// The source texel's longer angular side (the larger of texelAngularExtent's two), taken from the texel one
-// step inwards where (x, y) is on its chart's last column or row: there the texel's far corners
-// lie on the next chart (a cube strip's next face), and the extent would be the angle between
-// the faces rather than the texel's size.
-inline glm::ivec2 inwardTexel(const Projection& p, int x, int y) {
-    const Chart c = p.chartAt(Vec2(x + 0.5, y + 0.5));
-    if (x + 1 >= c.x1 && x - 1 >= c.x0) --x;
-    if (y + 1 >= c.y1 && y - 1 >= c.y0) --y;
-    return {x, y};
-}
+// The source texel's longer angular side (texelLongerSide), tabulated where it can be.
 inline double sourceTexelSize(const AreaContext& a, int x, int y) {
-    const glm::ivec2 t = inwardTexel(a.srcProj, x, y);
-    if (a.rowSides && t.y >= 0 && t.y < int(a.rowSides->size())) return (*a.rowSides)[size_t(t.y)];
-    const Vec2 e = texelAngularExtent(a.srcProj, t.x, t.y, 1);
-    return std::max(e.x, e.y);
+    if (a.rowSides) {
+        const glm::ivec2 t = inwardTexel(a.srcProj, x, y);
+        if (t.y >= 0 && t.y < int(a.rowSides->size())) return (*a.rowSides)[size_t(t.y)];
+    }
+    if (a.faceSides && x >= 0 && y >= 0) return (*a.faceSides)[size_t(y % a.face) * size_t(a.face) + size_t(x % a.face)];
+    return texelLongerSide(a.srcProj, x, y);
 }
 
 // Sub-samples per destination axis from the destination texel's angular extent e and the source
@@ -1504,9 +1500,16 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     const Layout sl = srcProj.layout();
     const bool oneChart = !area::isCubeLayout(sl);
     const std::vector<double> rowSides = sl == Layout::LatLong ? latlongLongerSides(srcProj) : std::vector<double>();
+    const Chart first = srcProj.chartAt(Vec2(0.5, 0.5));
+    const int face = first.x1 - first.x0;
+    // A cube's face table where the destination has at least as many texels as a face: below
+    // that, the texels are looked up fewer times than the table would compute.
+    const std::vector<double> faceSides = !oneChart && size_t(face) * size_t(face) <= size_t(dst.width) * size_t(dst.height)
+                                              ? faceLongerSides(srcProj, options.threads)
+                                              : std::vector<double>();
     const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega,
-                           sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart,
-                           srcProj.chartAt(Vec2(0.5, 0.5)), rowSides.empty() ? nullptr : &rowSides};
+                           sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart, first,
+                           rowSides.empty() ? nullptr : &rowSides, faceSides.empty() ? nullptr : &faceSides, face};
     forEachTile(kTile, kTile, [] {
                     // ~1.7 MB of scratch per thread, kept (fresh pages cost more than the tiles).
                     thread_local std::unique_ptr<AreaBuffers> kept;
