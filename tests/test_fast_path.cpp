@@ -475,34 +475,39 @@ TEST(FastPath, AreaAgreesWithABruteForceReference) {
 }
 
 // The area filter's tables of source texel sizes against texelLongerSide, which they stand
-// for: a cube's one-face table at every texel of every face of each cube layout (faces of an
-// even and an odd size), and a latlong's closed form per row at every texel. The table rests on
-// the faces' cells holding the same grid of texels up to a rotation or flip; a face whose cell
-// held its texels differently (or an inward step taken in the wrong grid) gives differences of
-// order 10 %. Bound 1e-12 relative: the same corners reached by other arithmetic (measured
-// 3.6e-15).
+// for: a cube's one-face table at every texel of every face of each cube layout (faces of 2, 3,
+// 16 and 17 texels; none for faces of 1), and a latlong's closed form per row at every texel.
+// The table rests on the faces' cells holding the same grid of texels up to a rotation or flip;
+// a face whose cell held its texels differently (or an inward step taken in the wrong grid)
+// gives differences of order 10 %. Bound 1e-12 relative: the same corners reached by other
+// arithmetic (measured 3.8e-15).
 TEST(FastPath, TexelSizeTablesMatchTheTexels) {
     double worst = 0;
     for (Layout l : {Layout::CubeStrip, Layout::CrossH, Layout::CrossV})
-        for (int n : {16, 17}) {
+        for (int n : {1, 2, 3, 16, 17}) {
             auto p = makeN(l, n);
             const std::vector<double> face = faceLongerSides(*p, 2);
+            if (n == 1) {  // no table: the texel's far corners are on the next face
+                EXPECT_TRUE(face.empty()) << layoutName(l);
+                continue;
+            }
             ASSERT_EQ(face.size(), size_t(n) * size_t(n));
             for (int y = 0; y < p->height(); ++y)
                 for (int x = 0; x < p->width(); ++x) {
                     if (!p->texelValid(x, y)) continue;
-                    const double want = texelLongerSide(*p, x, y), got = face[size_t(y % n) * size_t(n) + size_t(x % n)];
+                    const double want = texelLongerSide(*p, x, y), got = faceLongerSideAt(face, n, x, y);
                     ASSERT_GT(want, 0);
                     const double rel = std::abs(got - want) / want;
                     worst = std::max(worst, rel);
                     ASSERT_LT(rel, 1e-12) << layoutName(l) << " " << n << " texel " << x << "," << y;
                 }
         }
-    auto ll = makeN(Layout::LatLong, 37);
+    // Not 2:1, so that the rows' sides differ (at 2:1 the meridian's side is every row's).
+    auto ll = std::move(makeProjection(Layout::LatLong, 150, 37).value());
     const std::vector<double> rows = latlongLongerSides(*ll);
     for (int y = 0; y < ll->height(); ++y)
         for (int x = 0; x < ll->width(); ++x) {
-            const double want = texelLongerSide(*ll, x, y), rel = std::abs(rows[size_t(y)] - want) / want;
+            const double want = texelLongerSide(*ll, x, y), rel = std::abs(rows[size_t(inwardTexel(*ll, x, y).y)] - want) / want;
             worst = std::max(worst, rel);
             ASSERT_LT(rel, 1e-12) << "latlong texel " << x << "," << y;
         }

@@ -285,6 +285,7 @@ double texelLongerSide(const Projection& proj, int x, int y) {
 std::vector<double> faceLongerSides(const Projection& proj, int threads) {
     const Chart c = proj.chartAt(Vec2(0.5, 0.5));
     const int n = c.x1 - c.x0;
+    if (n < 2) return {};
     std::vector<double> sides(size_t(n) * size_t(n));
     parallelFor(n, 8, threads, [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y)

@@ -45,8 +45,13 @@ double texelLongerSide(const Projection& proj, int x, int y);
 /// A cube layout's texelLongerSide over one face (n × n, row-major), the first face's in its
 /// cell's texel grid: every face's cell holds the same grid of texels up to a rotation or flip,
 /// which leaves the longer side unchanged (and inwardTexel steps off the cell's last column and
-/// row either way), so entry (x mod n, y mod n) stands for texel (x, y) of any face.
+/// row either way), so entry (x mod n, y mod n) stands for texel (x, y) of any face
+/// (faceLongerSideAt). Empty for faces of 1 texel, whose far corners lie on the next face.
 std::vector<double> faceLongerSides(const Projection& proj, int threads);
+/// faceLongerSides's entry for texel (x, y) of the image (x, y ≥ 0), n the face's size.
+inline double faceLongerSideAt(const std::vector<double>& sides, int n, int x, int y) {
+    return sides[size_t(y % n) * size_t(n) + size_t(x % n)];
+}
 
 /// Area of the part of rectangle [x0,x1]×[y0,y1] inside the disc of radius r at the origin.
 double rectDiscArea(double x0, double x1, double y0, double y1, double r);

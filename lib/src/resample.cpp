@@ -392,7 +392,7 @@ inline double sourceTexelSize(const AreaContext& a, int x, int y) {
         const glm::ivec2 t = inwardTexel(a.srcProj, x, y);
         if (t.y >= 0 && t.y < int(a.rowSides->size())) return (*a.rowSides)[size_t(t.y)];
     }
-    if (a.faceSides && x >= 0 && y >= 0) return (*a.faceSides)[size_t(y % a.face) * size_t(a.face) + size_t(x % a.face)];
+    if (a.faceSides && x >= 0 && y >= 0) return faceLongerSideAt(*a.faceSides, a.face, x, y);
     return texelLongerSide(a.srcProj, x, y);
 }
 
