@@ -130,28 +130,14 @@ double checkLoneTexels(const std::vector<Pair>& pairs, Positions at, const char*
 } // namespace
 
 TEST(StressResample, AreaFilterKeepsALoneTexelsFlux) {
-    // Bounds: the worst measured over these positions, about 1.25× for margin. Since the
-    // footprint quads (lib/src/area_quad.h: footprints of at least 3 source texels integrated
-    // exactly over the source's texels, neighbours sharing edges), latlong → latlong 128×64
-    // keeps the flux to 7.7e-6 (the float corner positions), and the others move (22.5 → 27.5 %,
-    // 23.3 → 22.4 %) where quads meet sub-sampled texels; the rest is unchanged. Sphere 192² → 48² (added):
-    // a rim texel was lost whole (−100 %): an output texel cut by the disc's edge took its
-    // sub-sample count from the source's rim texel's longer angular side (radial, long), one
-    // sub-sample for a footprint 4 source texels across; its corners on the map now set the
-    // count (areaCounts), and the worst is 49.9 % (reads across the source's rim). Since bent
-    // footprints are traced (polyTexel: the latlong's pole rows, sides that bend), the worst of
-    // the latlong pairs moved from the pole rows to ordinary places and fell (sphere 96² 27.5 →
-    // 22.5 %, cube 96² 42.9 → 20.9 %, cube 48² 52.8 → 26.6 %, sphere 192² → latlong 36.4 →
-    // 26.4 %); the pole rows have their own test below. Measured (docs/reliability.md, issue 6), before → after the
-    // footprint's sample counts from its extent in source pixels and the source texel's size
-    // read inside its chart: sphere 96² 332 % → 22.5 %, cube 96² 1200 % → 42.9 %, cube 48²
-    // 1200 % → 52.8 %, latlong 64 11.1 % → 11.1 %, cube → latlong 605 % → 23.3 %, sphere →
-    // latlong 228 % → 36.4 %. What is left is not the sampling density: at the latlong's pole
-    // rows (43–53 % into a cube, 11 % into a latlong) the reconstruction reads across the pole
-    // where the rows' solid angles differ 3:1, elsewhere (15–27 %) bicubic sub-samples clamp a
-    // lone texel's negative lobes to 0 (adding their flux: Catmull–Rom's lobes hold ~18 % of its
-    // mass in 2-D), and a sphere map's rim texels (36 %)
-    // are read across the rim as whole texels though only part of them is on the disc.
+    // Bounds: the worst measured over these positions (printed), about 1.25× for margin.
+    // Latlong 256×128 → 128×64 integrates every footprint as a quad or a traced polyline, and
+    // keeps the flux to 3.6e-8 (bound 1e-4). Into the other layouts some footprints round the
+    // lone texel are sub-sampled (outputs under about 1.7 source texels across), and the
+    // reconstruction moves flux: bicubic sub-samples clamp a lone texel's negative lobes to 0
+    // (adding their flux: Catmull–Rom's lobes hold ~18 % of its mass in 2-D), 21–27 % at
+    // ordinary places; a sphere map's rim texels (49.9 % into a sphere map 48²) are read across
+    // the rim as whole texels though only part of each is on the disc.
     const std::vector<Pair> pairs = {
         {Layout::LatLong, 128, Layout::Sphere, 96, 0.28},     // latlong 256×128 → sphere 96²
         {Layout::LatLong, 128, Layout::CubeStrip, 96, 0.27},  // → cube of 96² faces
