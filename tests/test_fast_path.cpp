@@ -475,29 +475,34 @@ TEST(FastPath, AreaAgreesWithABruteForceReference) {
 }
 
 // The area filter's tables of source texel sizes against texelLongerSide, which they stand
-// for: a cube's one-face table at every texel of every face of each cube layout (faces of 2, 3,
-// 16 and 17 texels; none for faces of 1), and a latlong's closed form per row at every texel.
-// The table rests on the faces' cells holding the same grid of texels up to a rotation or flip;
-// a face whose cell held its texels differently (or an inward step taken in the wrong grid)
-// gives differences of order 10 %. Bound 1e-12 relative: the same corners reached by other
-// arithmetic (measured 3.8e-15).
+// for: longerSidesTable at every texel of the sphere and angular maps (one cell: the image) and
+// of every face of each cube layout (faces of 2, 3, 16 and 17 texels; none for faces of 1), and
+// a latlong's closed form per row at every texel. A cube's table rests on the faces' cells
+// holding the same grid of texels up to a rotation or flip; a face whose cell held its texels
+// differently (or an inward step taken in the wrong grid) gives differences of order 10 %.
+// Bound 1e-12 relative: the same corners reached by other arithmetic (measured 3.8e-15).
 TEST(FastPath, TexelSizeTablesMatchTheTexels) {
     double worst = 0;
-    for (Layout l : {Layout::CubeStrip, Layout::CrossH, Layout::CrossV})
+    for (Layout l : {Layout::Sphere, Layout::Angular, Layout::CubeStrip, Layout::CrossH, Layout::CrossV})
         for (int n : {1, 2, 3, 16, 17}) {
             auto p = makeN(l, n);
-            const std::vector<double> face = faceLongerSides(*p, 2);
-            if (n == 1) {  // no table: the texel's far corners are on the next face
-                EXPECT_TRUE(face.empty()) << layoutName(l);
+            const LongerSides table = longerSidesTable(*p, 2);
+            if (n == 1) {  // no table: a cell of one texel
+                EXPECT_TRUE(table.sides.empty()) << layoutName(l);
                 continue;
             }
-            ASSERT_EQ(face.size(), size_t(n) * size_t(n));
+            const glm::ivec2 cell = l == Layout::Sphere || l == Layout::Angular ? glm::ivec2(p->width(), p->height()) : glm::ivec2(n);
+            ASSERT_EQ(table.w, cell.x);
+            ASSERT_EQ(table.h, cell.y);
+            ASSERT_EQ(table.sides.size(), size_t(cell.x) * size_t(cell.y));
             for (int y = 0; y < p->height(); ++y)
                 for (int x = 0; x < p->width(); ++x) {
-                    if (!p->texelValid(x, y)) continue;
-                    const double want = texelLongerSide(*p, x, y), got = faceLongerSideAt(face, n, x, y);
-                    ASSERT_GT(want, 0);
-                    const double rel = std::abs(got - want) / want;
+                    // Every texel of a disc (sourceTexelSize is asked for the texel under a
+                    // position on the map, whose centre may be off it); a cube's faces.
+                    if (!p->texelValid(x, y) && !(l == Layout::Sphere || l == Layout::Angular)) continue;
+                    const double want = texelLongerSide(*p, x, y), got = table.at(x, y);
+                    ASSERT_GE(want, 0);
+                    const double rel = want > 0 ? std::abs(got - want) / want : std::abs(got);
                     worst = std::max(worst, rel);
                     ASSERT_LT(rel, 1e-12) << layoutName(l) << " " << n << " texel " << x << "," << y;
                 }

@@ -282,16 +282,18 @@ double texelLongerSide(const Projection& proj, int x, int y) {
     return std::max(e.x, e.y);
 }
 
-std::vector<double> faceLongerSides(const Projection& proj, int threads) {
+LongerSides longerSidesTable(const Projection& proj, int threads) {
     const Chart c = proj.chartAt(Vec2(0.5, 0.5));
-    const int n = c.x1 - c.x0;
-    if (n < 2) return {};
-    std::vector<double> sides(size_t(n) * size_t(n));
-    parallelFor(n, 8, threads, [&](int y0, int y1) {
+    LongerSides t;
+    if (c.x1 - c.x0 < 2 || c.y1 - c.y0 < 2) return t;
+    t.w = c.x1 - c.x0;
+    t.h = c.y1 - c.y0;
+    t.sides.resize(size_t(t.w) * size_t(t.h));
+    parallelFor(t.h, 8, threads, [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < n; ++x) sides[size_t(y) * size_t(n) + size_t(x)] = texelLongerSide(proj, c.x0 + x, c.y0 + y);
+            for (int x = 0; x < t.w; ++x) t.sides[size_t(y) * size_t(t.w) + size_t(x)] = texelLongerSide(proj, c.x0 + x, c.y0 + y);
     });
-    return sides;
+    return t;
 }
 
 Vec3 safeNormalizeScaled(const Vec3& v) {

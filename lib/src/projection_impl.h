@@ -42,16 +42,19 @@ glm::ivec2 inwardTexel(const Projection& proj, int x, int y);
 /// A texel's longer angular side: the larger of texelAngularExtent(proj, t, 1)'s two at
 /// t = inwardTexel(proj, x, y).
 double texelLongerSide(const Projection& proj, int x, int y);
-/// A cube layout's texelLongerSide over one face (n × n, row-major), the first face's in its
-/// cell's texel grid: every face's cell holds the same grid of texels up to a rotation or flip,
-/// which leaves the longer side unchanged (and inwardTexel steps off the cell's last column and
-/// row either way), so entry (x mod n, y mod n) stands for texel (x, y) of any face
-/// (faceLongerSideAt). Empty for faces of 1 texel, whose far corners lie on the next face.
-std::vector<double> faceLongerSides(const Projection& proj, int threads);
-/// faceLongerSides's entry for texel (x, y) of the image (x, y ≥ 0), n the face's size.
-inline double faceLongerSideAt(const std::vector<double>& sides, int n, int x, int y) {
-    return sides[size_t(y % n) * size_t(n) + size_t(x % n)];
-}
+/// texelLongerSide tabulated over one cell of the image: the whole image for the layouts of one
+/// chart; for a cube, the first face's cell, which stands for every face: each face's cell holds
+/// the same grid of texels up to a rotation or flip, which leaves the longer side unchanged (and
+/// inwardTexel steps off the cell's last column and row either way), so entry (x mod w, y mod h)
+/// is texel (x, y)'s of any face. Empty where a cell is under 2 texels on a side (a face of 1
+/// texel has its far corners on the next face).
+struct LongerSides {
+    int w = 0, h = 0;
+    std::vector<double> sides;  // h rows of w
+    /// Texel (x, y) of the image, x, y ≥ 0.
+    double at(int x, int y) const { return sides[size_t(y % h) * size_t(w) + size_t(x % w)]; }
+};
+LongerSides longerSidesTable(const Projection& proj, int threads);
 
 /// Area of the part of rectangle [x0,x1]×[y0,y1] inside the disc of radius r at the origin.
 double rectDiscArea(double x0, double x1, double y0, double y1, double r);

@@ -371,10 +371,10 @@ struct AreaContext {
     bool oneChart;  // the source is one chart (not a cube): every position's chart is `whole`
     Chart whole;
     // The source's texel sizes (sourceTexelSize) where they are tabulated: a latlong's per row
-    // in closed form (latlongLongerSides), a cube's per texel of one face (faceLongerSides).
+    // in closed form (latlongLongerSides), the other layouts' per texel of one chart's cell
+    // (longerSidesTable: a cube's one face).
     const std::vector<double>* rowSides;
-    const std::vector<double>* faceSides;
-    int face;  // a cube source's face size (faceSides's side)
+    const LongerSides* cellSides;
     std::optional<Vec2> lookup(const Vec3& d) const { return inSource(identity ? d : R * d); }
     // The source position of a direction already in the source's frame. A position outside the
     // source image has no data (a mirror ball partly out of the photo): never read the clamped
@@ -392,7 +392,7 @@ inline double sourceTexelSize(const AreaContext& a, int x, int y) {
         const glm::ivec2 t = inwardTexel(a.srcProj, x, y);
         if (t.y >= 0 && t.y < int(a.rowSides->size())) return (*a.rowSides)[size_t(t.y)];
     }
-    if (a.faceSides && x >= 0 && y >= 0) return faceLongerSideAt(*a.faceSides, a.face, x, y);
+    if (a.cellSides && x >= 0 && y >= 0) return a.cellSides->at(x, y);
     return texelLongerSide(a.srcProj, x, y);
 }
 
@@ -1501,15 +1501,15 @@ Status resampleInto(Image& dst, const Image& src, const Projection& srcProj, con
     const bool oneChart = !area::isCubeLayout(sl);
     const std::vector<double> rowSides = sl == Layout::LatLong ? latlongLongerSides(srcProj) : std::vector<double>();
     const Chart first = srcProj.chartAt(Vec2(0.5, 0.5));
-    const int face = first.x1 - first.x0;
-    // A cube's face table where the destination has at least as many texels as a face: below
-    // that, the texels are looked up fewer times than the table would compute.
-    const std::vector<double> faceSides = !oneChart && size_t(face) * size_t(face) <= size_t(dst.width) * size_t(dst.height)
-                                              ? faceLongerSides(srcProj, options.threads)
-                                              : std::vector<double>();
+    // The other layouts' table where the destination has at least as many texels as its cell:
+    // below that, the texels are looked up fewer times than the table would compute.
+    const size_t cell = size_t(first.x1 - first.x0) * size_t(first.y1 - first.y0);
+    const LongerSides cellSides = sl != Layout::LatLong && cell <= size_t(dst.width) * size_t(dst.height)
+                                      ? longerSidesTable(srcProj, options.threads)
+                                      : LongerSides();
     const AreaContext area{src, srcProj, dstProj, R, identity, maxSub, addAlpha, omega,
                            sl == Layout::LatLong ? double(srcProj.width()) : 0.0, oneChart, first,
-                           rowSides.empty() ? nullptr : &rowSides, faceSides.empty() ? nullptr : &faceSides, face};
+                           rowSides.empty() ? nullptr : &rowSides, cellSides.sides.empty() ? nullptr : &cellSides};
     forEachTile(kTile, kTile, [] {
                     // ~1.7 MB of scratch per thread, kept (fresh pages cost more than the tiles).
                     thread_local std::unique_ptr<AreaBuffers> kept;
